@@ -1,0 +1,40 @@
+# qcar: the two commands of the README are `make book` and `make test`.
+# Both create the virtual environment in .venv from environment.txt on first use.
+
+PYTHON ?= python3.11
+VENV   := .venv
+BIN    := $(VENV)/bin
+STAMP  := $(VENV)/.qcar-installed
+NOTEBOOKS := $(sort $(wildcard book/*.ipynb))
+
+.PHONY: book test env outputs freeze clean
+
+env: $(STAMP)
+
+$(STAMP): environment.txt pyproject.toml
+	$(PYTHON) -m venv $(VENV)
+	$(BIN)/python -m pip install --quiet --disable-pip-version-check -r environment.txt
+	$(BIN)/python -m pip install --quiet --disable-pip-version-check --no-deps --no-build-isolation -e .
+	touch $@
+
+## book: set up, execute every chapter and build the HTML book into _build/html
+book: $(STAMP)
+	$(BIN)/jupyter-book build . --warningiserror --keep-going --all
+	$(BIN)/python tools/check_offline.py _build/html
+
+## test: set up, run the unit tests and compare every chapter's stored outputs (nbval)
+test: $(STAMP)
+	$(BIN)/python -m pytest tests $(NOTEBOOKS) --nbval --nbval-current-env \
+		--nbval-sanitize-with tests/nbval_sanitize.cfg
+
+## outputs: re-execute every chapter in place, storing deterministic outputs
+outputs: $(STAMP)
+	$(BIN)/python tools/execute_notebooks.py $(NOTEBOOKS)
+
+## freeze: rewrite environment.txt from the current environment
+freeze: $(STAMP)
+	{ sed -n '1,3p' environment.txt; $(BIN)/python -m pip freeze --exclude-editable | grep -v '^setuptools=='; } > environment.txt.new
+	mv environment.txt.new environment.txt
+
+clean:
+	rm -rf _build .pytest_cache

@@ -1,0 +1,37 @@
+"""qcar: reduced-order models and equivalent parameters of quarter-car suspensions.
+
+A reproduction of C. Kim and P. I. Ro, "Reduced-order modelling and parameter
+estimation for a quarter-car suspension system", Proc. IMechE Part D, 2000.
+
+Modules
+-------
+paper
+    The paper's printed values, tagged with their table or equation.
+twomass
+    The two-mass model and the eq. (17) algorithm, derived with sympy.
+equivalent
+    Equivalent two-mass parameters of any linear model with the paper's signals.
+plots
+    The figure and table vocabulary of the book.
+"""
+
+from qcar.equivalent import (
+    DeflectionTransferFunction,
+    EquivalentModel,
+    deflection_transfer_function,
+    equivalent_parameters,
+    named_statespace,
+)
+from qcar.twomass import EquivalentParameters, two_mass_model
+
+__version__ = "0.1.0"
+
+__all__ = [
+    "DeflectionTransferFunction",
+    "EquivalentModel",
+    "EquivalentParameters",
+    "deflection_transfer_function",
+    "equivalent_parameters",
+    "named_statespace",
+    "two_mass_model",
+]
