@@ -7,7 +7,10 @@ BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.qcar-installed
 NOTEBOOKS := $(sort $(wildcard book/*.ipynb))
 
-.PHONY: book test env outputs freeze clean
+# Chapters run with the environment's python and jupyter, whatever the caller's PATH.
+export PATH := $(abspath $(BIN)):$(PATH)
+
+.PHONY: book test lab env outputs freeze clean
 
 env: $(STAMP)
 
@@ -24,8 +27,12 @@ book: $(STAMP)
 
 ## test: set up, run the unit tests and compare every chapter's stored outputs (nbval)
 test: $(STAMP)
-	$(BIN)/python -m pytest tests $(NOTEBOOKS) --nbval --nbval-current-env \
+	$(BIN)/python -m pytest tests qcar --doctest-modules $(NOTEBOOKS) --nbval --nbval-current-env \
 		--nbval-sanitize-with tests/nbval_sanitize.cfg
+
+## lab: open the chapters in JupyterLab, with the same environment
+lab: $(STAMP)
+	$(BIN)/jupyter lab book
 
 ## outputs: re-execute every chapter in place, storing deterministic outputs
 outputs: $(STAMP)

@@ -150,13 +150,13 @@ class Comparison:
         for i, ((group, quantity, printed, ours), rel) in enumerate(
                 zip(self.rows, self.relative_differences)):
             name = f"{quantity} ({self.unit[quantity]})" if quantity in self.unit else quantity
-            diff = "" if math.isnan(rel) else f"{100 * rel:+.3f} %"
+            diff = "" if math.isnan(rel) else f"{100 * rel:+.4f} %"
             if printed is not None and (isinstance(printed, complex) or isinstance(ours, complex)):
-                diff = f"{100 * rel:.3f} %"
+                diff = f"{100 * rel:.4f} %"
             row = [group, name, printed, ours, diff]
             if self.bounds is not None:
                 bound = self.bounds[i]
-                row += [f"{100 * bound / abs(printed):.3f} %", bool(self.within_rounding[i])]
+                row += [f"{100 * bound / abs(printed):.4f} %", bool(self.within_rounding[i])]
             rows.append(row)
         return Table(columns, rows, self.title, self.digits)
 

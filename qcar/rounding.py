@@ -18,7 +18,9 @@ from __future__ import annotations
 import math
 from typing import Callable, Mapping
 
-__all__ = ["PRINTED_SIGNIFICANT_FIGURES", "half_unit", "rounding_bound"]
+import numpy as np
+
+__all__ = ["PRINTED_SIGNIFICANT_FIGURES", "half_unit", "rounding_bound", "rounding_spread"]
 
 #: The paper prints matrices, Table 3 and eq. (18) as d.dddd x 10^k.
 PRINTED_SIGNIFICANT_FIGURES = 5
@@ -92,3 +94,57 @@ def rounding_bound(
         for k in bound:
             bound[k] += abs(up[k] - down[k]) / 2.0
     return bound
+
+
+def rounding_spread(
+    func: Callable[..., Mapping[str, float]],
+    arrays: Mapping[str, np.ndarray],
+    samples: int = 200,
+    seed: int = 2000,
+    significant: int = PRINTED_SIGNIFICANT_FIGURES,
+) -> dict[str, float]:
+    """Largest change of ``func``'s outputs when printed arrays are re-rounded.
+
+    Every entry of every array moves by an independent uniform amount within
+    half a unit in its last printed place (zeros stay exact), ``samples``
+    times; the largest absolute change of each output is returned. Suited
+    to matrices, where :func:`rounding_bound`'s one-at-a-time sum is loose.
+
+    Parameters
+    ----------
+    func : callable
+        Called as ``func(**arrays)``; returns a mapping of outputs.
+    arrays : mapping
+        Printed arrays (or scalars) by keyword.
+    samples : int
+        Number of perturbed copies.
+    seed : int
+        Seed of the random generator, for reproducible results.
+    significant : int
+        Significant figures the arrays were printed to.
+
+    Returns
+    -------
+    dict
+        For each output, the largest absolute change seen, in its unit.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from qcar.rounding import rounding_spread
+    >>> spread = rounding_spread(lambda a: {"sum": float(np.sum(a))}, {"a": np.array([1.0, 2.0])})
+    >>> spread["sum"] < 5e-5 + 5e-5
+    True
+    """
+    rng = np.random.default_rng(seed)
+    units = {k: np.vectorize(lambda v: half_unit(float(v), significant))(np.asarray(a, dtype=float))
+             for k, a in arrays.items()}
+    base = func(**arrays)
+    spread = {k: 0.0 for k in base}
+    for _ in range(samples):
+        moved = {k: np.asarray(a, dtype=float) + units[k] * rng.uniform(-1, 1, np.shape(a))
+                 for k, a in arrays.items()}
+        out = func(**moved)
+        for k in spread:
+            spread[k] = max(spread[k], abs(out[k] - base[k]))
+    return spread

@@ -23,7 +23,7 @@ def test_comparison_relative_difference_and_text():
                       unit={"ks": "N/m"})
     assert c.relative_differences[0] == pytest.approx(-0.1 / 36537, rel=1e-9)
     text = repr(c)
-    assert "ks (N/m)" in text and "-0.000 %" in text
+    assert "ks (N/m)" in text and "-0.0003 %" in text
     assert "<table" in c._repr_html_()
 
 

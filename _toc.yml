@@ -1,0 +1,11 @@
+# Table of contents of the qcar book.
+format: jb-book
+root: book/intro
+parts:
+  - caption: The two-mass model and the paper's own numbers
+    chapters:
+      - file: book/01-two-mass-model
+      - file: book/02-printed-numbers
+  - caption: Appendix
+    chapters:
+      - file: book/references
