@@ -11,8 +11,14 @@ twomass
     The two-mass model and the eq. (17) algorithm, derived with sympy.
 equivalent
     Equivalent two-mass parameters of any linear model with the paper's signals.
+recompute
+    The paper's tables recomputed from its own printed numbers.
+rounding
+    How much of a difference the printed rounding explains.
+tables
+    Side-by-side tables of printed and computed values.
 plots
-    The figure and table vocabulary of the book.
+    The figure vocabulary of the book.
 """
 
 from qcar.equivalent import (

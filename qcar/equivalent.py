@@ -122,8 +122,8 @@ class DeflectionTransferFunction:
             )
         a = self.denominator
         b = self.numerator
-        return {"a3": a[1], "a2": a[2], "a1": a[3], "a0": a[4],
-                "b2": b[2], "b1": b[3], "b0": b[4]}
+        return {"a3": float(a[1]), "a2": float(a[2]), "a1": float(a[3]), "a0": float(a[4]),
+                "b2": float(b[2]), "b1": float(b[3]), "b0": float(b[4])}
 
     @property
     def beyond_eq16(self) -> dict[str, float]:

@@ -1,0 +1,220 @@
+"""Tables that show the paper's values beside ours.
+
+A :class:`Table` renders as HTML in the book and as fixed-precision text
+everywhere else, so stored notebook outputs are reproducible to the
+character. A :class:`Comparison` adds the relative difference and, where
+given, how much of it the paper's printed rounding explains.
+
+Examples
+--------
+>>> from qcar.tables import compare
+>>> print(compare("demo", {"Model": {"k": 2.0}}, {"Model": {"k": 2.001}}))
+demo
+       quantity  paper   qcar  difference
+-----  --------  -----  -----  ----------
+Model         k      2  2.001   +0.0500 %
+"""
+
+from __future__ import annotations
+
+import html
+import math
+from dataclasses import dataclass, field
+from typing import Mapping, Sequence
+
+import numpy as np
+
+__all__ = ["Table", "Comparison", "compare", "format_value"]
+
+
+def format_value(value, digits: int = 6) -> str:
+    """Fixed-precision text for a real or complex number.
+
+    Examples
+    --------
+    >>> format_value(331776.96), format_value(complex(-1.34, 6.98))
+    ('331777', '-1.34 ± 6.98j')
+    """
+    if value is None:
+        return ""
+    if isinstance(value, (complex, np.complexfloating)):
+        if value.imag == 0:
+            return format_value(value.real, digits)
+        return f"{format_value(value.real, digits)} ± {format_value(abs(value.imag), digits)}j"
+    if isinstance(value, (bool, np.bool_)):
+        return "yes" if value else "no"
+    if isinstance(value, str):
+        return value
+    value = float(value)
+    if value == 0:
+        return "0"
+    if 1e-3 <= abs(value) < 1e7:
+        return f"{value:.{digits}g}"
+    return f"{value:.{digits - 1}e}"
+
+
+@dataclass(frozen=True)
+class Table:
+    """A small table that shows as HTML in the book and as text elsewhere.
+
+    Parameters
+    ----------
+    columns : sequence of str
+        Column headings.
+    rows : sequence of sequence
+        Cells; numbers are formatted with :func:`format_value`.
+    title : str
+        Shown above the table.
+    digits : int
+        Significant figures for numbers.
+    """
+
+    columns: Sequence[str]
+    rows: Sequence[Sequence]
+    title: str = ""
+    digits: int = 6
+
+    def _cells(self) -> list[list[str]]:
+        return [[format_value(c, self.digits) for c in row] for row in self.rows]
+
+    def __repr__(self) -> str:
+        cells = [list(self.columns)] + self._cells()
+        widths = [max(len(r[i]) for r in cells) for i in range(len(self.columns))]
+        lines = ["  ".join(c.rjust(w) for c, w in zip(row, widths)) for row in cells]
+        lines.insert(1, "  ".join("-" * w for w in widths))
+        return "\n".join(([self.title] if self.title else []) + lines)
+
+    def _repr_html_(self) -> str:
+        cells = self._cells()
+        # numbers right-aligned, words left-aligned
+        right = [all(_looks_numeric(c) or not c for c in column) for column in zip(*cells)]
+        right = right or [False] * len(self.columns)
+
+        def style(r):
+            return f'style="padding:0.15em 0.75em;text-align:{"right" if r else "left"};white-space:nowrap"'
+
+        head = "".join(f"<th {style(r)}>{html.escape(c)}</th>" for c, r in zip(self.columns, right))
+        body = "".join(
+            "<tr>" + "".join(f"<td {style(r)}>{html.escape(c)}</td>" for c, r in zip(row, right)) + "</tr>"
+            for row in cells
+        )
+        caption = f"<caption>{html.escape(self.title)}</caption>" if self.title else ""
+        return (f'<table class="qcar-table" style="border-collapse:collapse">{caption}'
+                f"<thead><tr>{head}</tr></thead><tbody>{body}</tbody></table>")
+
+
+def _looks_numeric(text: str) -> bool:
+    return bool(text) and (text[0].isdigit() or text[0] in "+-.") and not text[-1].isalpha()
+
+
+def _relative(ours, printed) -> float:
+    if printed == 0:
+        return math.nan
+    return abs(ours - printed) / abs(printed) if isinstance(printed, complex) or isinstance(
+        ours, complex) else (ours - printed) / abs(printed)
+
+
+@dataclass(frozen=True)
+class Comparison:
+    """The paper's values beside ours, with the relative differences.
+
+    Attributes
+    ----------
+    title : str
+    rows : tuple
+        ``(group, quantity, printed, ours)`` per row; ``printed`` may be None
+        where the paper prints nothing.
+    bounds : tuple or None
+        Per row, how far ``ours`` may be from ``printed`` through printed
+        rounding alone (same unit as the values), or None.
+    """
+
+    title: str
+    rows: tuple
+    bounds: tuple | None = None
+    digits: int = 6
+    unit: Mapping[str, str] = field(default_factory=dict)
+
+    @property
+    def relative_differences(self) -> np.ndarray:
+        """``(ours - printed) / |printed|`` per row (magnitude for complex values)."""
+        return np.array([
+            math.nan if p is None else _relative(o, p) for _, _, p, o in self.rows
+        ])
+
+    @property
+    def max_relative_difference(self) -> float:
+        """The largest magnitude of :attr:`relative_differences`."""
+        return float(np.nanmax(np.abs(self.relative_differences)))
+
+    @property
+    def within_rounding(self) -> np.ndarray:
+        """Per row, whether the difference is no larger than the rounding bound."""
+        if self.bounds is None:
+            raise ValueError(f"{self.title}: no rounding bounds were given")
+        return np.array([abs(o - p) <= b for (_, _, p, o), b in zip(self.rows, self.bounds)])
+
+    def table(self) -> Table:
+        columns = ["", "quantity", "paper", "qcar", "difference"]
+        if self.bounds is not None:
+            columns += ["rounding allows", "within rounding"]
+        rows = []
+        for i, ((group, quantity, printed, ours), rel) in enumerate(
+                zip(self.rows, self.relative_differences)):
+            name = f"{quantity} ({self.unit[quantity]})" if quantity in self.unit else quantity
+            diff = "" if math.isnan(rel) else f"{100 * rel:+.4f} %"
+            if printed is not None and (isinstance(printed, complex) or isinstance(ours, complex)):
+                diff = f"{100 * rel:.4f} %"
+            row = [group, name, printed, ours, diff]
+            if self.bounds is not None:
+                bound = self.bounds[i]
+                row += [f"{100 * bound / abs(printed):.4f} %", bool(self.within_rounding[i])]
+            rows.append(row)
+        return Table(columns, rows, self.title, self.digits)
+
+    def __repr__(self) -> str:
+        return repr(self.table())
+
+    def _repr_html_(self) -> str:
+        return self.table()._repr_html_()
+
+
+def compare(
+    title: str,
+    printed: Mapping[str, Mapping[str, float]],
+    ours: Mapping[str, Mapping[str, float]],
+    quantities: Sequence[str] | None = None,
+    bounds: Mapping[str, Mapping[str, float]] | None = None,
+    unit: Mapping[str, str] | None = None,
+    digits: int = 6,
+) -> Comparison:
+    """Build a :class:`Comparison` from nested mappings ``group -> quantity -> value``.
+
+    Parameters
+    ----------
+    title : str
+    printed, ours : mapping
+        ``{group: {quantity: value}}``; groups are taken from ``ours``.
+    quantities : sequence of str, optional
+        Which quantities, in order; default all of each group in ``ours``.
+    bounds : mapping, optional
+        ``{group: {quantity: bound}}``, see :attr:`Comparison.bounds`.
+    unit : mapping, optional
+        ``{quantity: unit}`` for the headings.
+    digits : int
+        Significant figures shown.
+
+    Examples
+    --------
+    >>> c = compare("t", {"m": {"x": 2.0}}, {"m": {"x": 2.001}})
+    >>> f"{c.max_relative_difference:.4f}"
+    '0.0005'
+    """
+    rows, row_bounds = [], []
+    for group, values in ours.items():
+        for q in (quantities or list(values)):
+            rows.append((group, q, printed.get(group, {}).get(q), values[q]))
+            if bounds is not None:
+                row_bounds.append(bounds[group][q])
+    return Comparison(title, tuple(rows), tuple(row_bounds) if bounds is not None else None,
+                      digits, dict(unit or {}))

@@ -1,0 +1,42 @@
+"""Tests of qcar.tables: tables print deterministically and compare correctly."""
+
+import math
+
+import pytest
+
+from qcar import tables
+
+
+def test_format_value_fixed_precision():
+    assert tables.format_value(331776.9664) == "331777"
+    assert tables.format_value(9.0634e-3) == "0.0090634"
+    assert tables.format_value(1.2e-9) == "1.20000e-09"
+    assert tables.format_value(complex(-8.4582, 51.584)) == "-8.4582 ± 51.584j"
+
+
+def test_comparison_relative_difference_and_text():
+    # Reference: hand computation: (36536.9 - 36537) / 36537.
+    c = tables.compare("Table 4", {"Model I": {"ks": 36537.0}}, {"Model I": {"ks": 36536.9}},
+                      unit={"ks": "N/m"})
+    assert c.relative_differences[0] == pytest.approx(-0.1 / 36537, rel=1e-9)
+    text = repr(c)
+    assert "ks (N/m)" in text and "-0.0003 %" in text
+    assert "<table" in c._repr_html_()
+
+
+def test_comparison_within_rounding_needs_bounds():
+    c = tables.compare("t", {"g": {"x": 1.0}}, {"g": {"x": 1.1}})
+    with pytest.raises(ValueError, match="no rounding bounds"):
+        c.within_rounding
+    c = tables.compare("t", {"g": {"x": 1.0}}, {"g": {"x": 1.1}}, bounds={"g": {"x": 0.05}})
+    assert not c.within_rounding[0]
+
+
+def test_missing_printed_value_gives_nan():
+    c = tables.compare("t", {}, {"g": {"x": 1.0}})
+    assert math.isnan(c.relative_differences[0])
+
+
+def test_html_aligns_numbers_right():
+    html = tables.Table(["name", "value"], [("ks", 1.5)])._repr_html_()
+    assert "text-align:left" in html and "text-align:right" in html
