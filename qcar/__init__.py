@@ -17,6 +17,10 @@ rounding
     How much of a difference the printed rounding explains.
 tables
     Side-by-side tables of printed and computed values.
+layout
+    Suspension layouts as data: the TOML schema, loading and validation.
+multibody
+    Multibody quarter cars in DART: equilibrium and exact linearisation.
 plots
     The figure vocabulary of the book.
 """
@@ -28,11 +32,17 @@ from qcar.equivalent import (
     equivalent_parameters,
     named_statespace,
 )
+from qcar.layout import Layout, LayoutError, load_layout
+from qcar.multibody import QuarterCar
 from qcar.twomass import EquivalentParameters, two_mass_model
 
 __version__ = "0.1.0"
 
 __all__ = [
+    "Layout",
+    "LayoutError",
+    "QuarterCar",
+    "load_layout",
     "DeflectionTransferFunction",
     "EquivalentModel",
     "EquivalentParameters",

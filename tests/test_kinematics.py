@@ -1,0 +1,43 @@
+"""Tests of qcar.kinematics."""
+
+import numpy as np
+import pytest
+
+import qcar
+from qcar.kinematics import motion_ratio, travel_sweep
+
+
+@pytest.mark.parametrize("name", ["double_wishbone", "macpherson"])
+def test_motion_ratio_linear_equals_geometric(name):
+    # Reference: geometric finite difference of strut length against wheel travel.
+    car = qcar.QuarterCar(name)
+    h = 1e-5
+    sweep = travel_sweep(car, np.array([-h, 0.0, h]))
+    geometric = -(sweep.strut[2] - sweep.strut[0]) / (2 * h)
+    assert motion_ratio(car) == pytest.approx(geometric, rel=1e-6)
+
+
+def test_coaxial_has_unit_motion_ratio_and_no_camber():
+    # Reference: a strut on the wheel's vertical line.
+    sweep = travel_sweep(qcar.QuarterCar("coaxial"), np.linspace(-0.08, 0.08, 9))
+    np.testing.assert_allclose(sweep.motion_ratio, 1.0, rtol=1e-9)
+    np.testing.assert_allclose(sweep.wheel_rate, 37278.0, rtol=1e-6)
+    np.testing.assert_allclose(sweep.camber, 0.0, atol=1e-9)
+
+
+def test_wheel_rate_is_product_rule_of_spring_force_and_ratio():
+    # Reference: wheel rate = d(F r)/dx = ks r^2 + F dr/dx, with F the spring
+    # force and r the motion ratio; here dr/dx from motion ratios of a sweep
+    # 10 mm apart, so the check is independent of the sweep's own differences.
+    car = qcar.QuarterCar("double_wishbone")
+    sweep = travel_sweep(car, np.array([-0.005, 0.0, 0.005]))
+    r = motion_ratio(car)
+    dr = (sweep.motion_ratio[2] - sweep.motion_ratio[0]) / 0.01
+    expected = car.layout.strut.spring_stiffness * r**2 + car.equilibrium().spring_preload * dr
+    assert sweep.wheel_rate[1] == pytest.approx(expected, rel=1e-3)
+    assert expected > car.layout.strut.spring_stiffness * r**2  # rising rate in bump
+
+
+def test_travel_must_increase():
+    with pytest.raises(ValueError, match="increasing"):
+        travel_sweep(qcar.QuarterCar("coaxial"), [0.0, 0.01, 0.005])

@@ -1,0 +1,131 @@
+"""Tests of qcar.layout: shipped layouts load, and every malformed file is
+refused with a LayoutError that names the file and the field, before DART
+sees it."""
+
+import dataclasses
+from importlib import resources
+
+import pytest
+
+import qcar
+from qcar.layout import LayoutError, component_data_of, load_layout, shipped_layouts
+
+SHIPPED = ["coaxial", "double_wishbone", "macpherson"]
+
+
+def shipped_text(name):
+    return (resources.files("qcar") / "layouts" / f"{name}.toml").read_text()
+
+
+@pytest.mark.parametrize("name", SHIPPED)
+def test_shipped_layouts_load_with_their_component_data(name):
+    # Reference: paper Table 4 (double wishbone, coaxial) and Table 6 (MacPherson).
+    layout = load_layout(name)
+    assert layout.template == name
+    assert component_data_of(layout) == dict(layout.component_data)
+    assert shipped_layouts() == SHIPPED
+
+
+def test_double_wishbone_component_data_is_table_4():
+    from qcar import paper
+
+    assert dict(load_layout("double_wishbone").component_data) == dict(paper.COMPONENT_DATA_DOUBLE_WISHBONE)
+    assert dict(load_layout("macpherson").component_data) == dict(paper.COMPONENT_DATA_MACPHERSON)
+
+
+def test_layout_is_frozen():
+    layout = load_layout("double_wishbone")
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        layout.name = "x"
+    with pytest.raises(TypeError):
+        layout.hardpoints["uca_outer"] = (0, 0, 0)
+
+
+def test_edits_go_to_a_copy_and_are_validated():
+    layout = load_layout("double_wishbone")
+    moved = layout.with_hardpoint("strut_lower", (0.0, 0.68, -0.29))
+    assert moved.hardpoints["strut_lower"] == (0.0, 0.68, -0.29)
+    assert layout.hardpoints["strut_lower"] == (0.0, 0.70, -0.29)
+    with pytest.raises(LayoutError, match=r"hardpoints\.strut_lower\[1\]: nan is not finite"):
+        layout.with_hardpoint("strut_lower", (0.0, float("nan"), -0.29))
+
+
+# (description, text substitution (old, new) in double_wishbone.toml, field, message)
+BAD = [
+    ("missing key", ("damping = 3000.0             # Table 4 component data bs\n", ""), "strut.damping", "missing"),
+    ("unknown key", ("[tyre]\n", "[tyre]\ncolour = \"black\"\n"), "tyre.colour", "unknown key"),
+    ("NaN", ("mass = 40.697", "mass = nan"), "bodies.knuckle.mass", "is not finite"),
+    ("infinity", ("stiffness = 186390.0         # Table 4", "stiffness = inf         # Table 4"),
+     "tyre.stiffness", "is not finite"),
+    ("negative mass", ("mass = 1.032", "mass = -1.032"), "bodies.upper_arm.mass", "must be positive"),
+    ("zero mass", ("mass = 1.611", "mass = 0.0"), "bodies.lower_arm.mass", "must be positive"),
+    ("triangle inequality", ("inertia = [0.00591, 0.00190, 0.00769", "inertia = [0.00100, 0.00190, 0.00769"),
+     "bodies.upper_arm.inertia", "triangle inequality"),
+    ("negative moment", ("inertia = [0.70, 1.10, 0.70", "inertia = [-0.70, 1.10, 0.70"),
+     "bodies.knuckle.inertia", "must all be positive"),
+    ("coincident hardpoints", ("uca_outer = [-0.040, 0.695, 0.105]", "uca_outer = [-0.100, 0.470, 0.105]"),
+     "hardpoints.uca_outer", "coincides with hardpoints.uca_front"),
+    ("zero axis", ('axis = ["uca_front", "uca_rear"]\nbushing = "upper_arm_bushings"',
+                   'axis = ["uca_front", "uca_front"]\nbushing = "upper_arm_bushings"'),
+     "joints.upper_arm_pivot.axis", "zero axis"),
+    ("link cannot assemble", ("length = 0.353553", "length = 0.30"), "bodies.tie_rod.length", "cannot assemble"),
+    ("wrong type", ("mass = 0.4\n", "mass = \"0.4\"\n"), "bodies.tie_rod.mass", "expected a number, got str"),
+    ("negative spring rate", ("spring_stiffness = 37278.0", "spring_stiffness = -37278.0"),
+     "strut.spring_stiffness", "must be positive"),
+    ("negative bushing rate", ("rotational_stiffness = [0.0, 0.0, 200.0]", "rotational_stiffness = [0.0, 0.0, -200.0]"),
+     "bushings.top_mount.rotational_stiffness[2]", "must not be negative"),
+    ("wrong units", ('length = "m"', 'length = "mm"'), "units.length", "is not supported"),
+    ("unknown joint type", ('type = "universal"\nparent = "chassis"\nchild = "tie_rod"',
+                            'type = "hinge"\nparent = "chassis"\nchild = "tie_rod"'),
+     "joints.tierod_inner.type", "is not a joint type"),
+    ("unknown hardpoint", ('at = "lca_outer"', 'at = "lca_outter"'), "joints.lower_ball.at", "is not a hardpoint"),
+    ("component data off", ("mu = 45.24", "mu = 45.0"), "component_data.mu", "the layout gives 45.24"),
+    ("not TOML", ("[strut]", "[strut"), "(file)", "is not valid TOML"),
+]
+
+
+@pytest.mark.parametrize("description, substitution, field, message", BAD, ids=[b[0] for b in BAD])
+def test_bad_layout_names_file_and_field(tmp_path, capfd, description, substitution, field, message):
+    old, new = substitution
+    text = shipped_text("double_wishbone")
+    assert old in text, f"test setup: {old!r} not in the shipped file"
+    path = tmp_path / "bad.toml"
+    path.write_text(text.replace(old, new, 1))
+    with pytest.raises(LayoutError) as info:
+        load_layout(path)
+    error = info.value
+    assert error.path == str(path)
+    assert error.field == field
+    assert message in str(error)
+    assert str(path) in str(error)
+    out, err = capfd.readouterr()
+    assert out == "" and err == "", "nothing may be printed (in particular no DART warning)"
+
+
+def test_missing_file(tmp_path):
+    with pytest.raises(LayoutError, match="cannot be read"):
+        load_layout(tmp_path / "nothing.toml")
+
+
+def test_locked_linkage_is_refused_before_use(tmp_path, capfd):
+    # A tie rod that also reaches the lower arm over-constrains the linkage:
+    # the kinematic mobility drops below 2 (or the closures become singular).
+    text = shipped_text("double_wishbone") + (
+        '\n[joints.extra_link]\ntype = "spherical"\nparent = "tie_rod"\nchild = "lower_arm"\nat = "tierod_outer"\n')
+    path = tmp_path / "locked.toml"
+    path.write_text(text)
+    layout = load_layout(path)
+    with pytest.raises(LayoutError, match=r"joints: .*(singular|degrees of freedom)") as info:
+        qcar.QuarterCar(layout)
+    assert info.value.path == str(path)
+    out, err = capfd.readouterr()
+    assert out == "" and err == ""
+
+
+def test_loop_closed_by_a_revolute_joint_is_refused(tmp_path):
+    text = shipped_text("double_wishbone").replace(
+        '[joints.upper_ball]\ntype = "spherical"', '[joints.upper_ball]\ntype = "revolute"\naxis = ["uca_front", "uca_rear"]')
+    path = tmp_path / "revolute_closure.toml"
+    path.write_text(text)
+    with pytest.raises(LayoutError, match=r"joints\.upper_ball: closes a kinematic loop"):
+        qcar.QuarterCar(load_layout(path))
