@@ -6,6 +6,10 @@ parts:
     chapters:
       - file: book/01-two-mass-model
       - file: book/02-printed-numbers
+  - caption: The multibody model
+    chapters:
+      - file: book/03-multibody-model
   - caption: Appendix
     chapters:
+      - file: book/appendix-layouts
       - file: book/references

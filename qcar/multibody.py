@@ -314,6 +314,13 @@ class QuarterCar:
         return np.vstack([skel.getLinearJacobian(self._nodes[a], p) - skel.getLinearJacobian(self._nodes[b], p)
                           for a, b, p, _ in self._closures])
 
+    def world_point(self, body: str, point, q=None) -> np.ndarray:
+        """World position (m) of a point given in layout coordinates at the
+        design pose and carried by ``body``, at positions ``q`` (default: the
+        equilibrium)."""
+        self._set(self.equilibrium().q if q is None else q)
+        return self._world_point(body, np.asarray(point, dtype=float))
+
     def _wheel_z(self, q) -> float:
         """Height of the wheel centre (m) at positions ``q``."""
         self._set(q)

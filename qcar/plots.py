@@ -12,7 +12,7 @@ import numpy as np
 
 from qcar.equivalent import deflection_system
 
-__all__ = ["draw_two_mass", "deflection_step_responses"]
+__all__ = ["draw_two_mass", "deflection_step_responses", "draw_layout", "kinematic_curves", "time_responses"]
 
 
 # --- figures ---------------------------------------------------------------
@@ -131,5 +131,151 @@ def deflection_step_responses(systems: Mapping, t_final: float = 3.0, amplitude:
     ax.set_title(f"Suspension deflection after a {amplitude:g} N actuator step")
     ax.grid(True, alpha=0.3)
     ax.legend()
+    fig.tight_layout()
+    return fig
+
+
+def _body_points(layout) -> dict[str, list[str]]:
+    """Hardpoints each body touches, in a drawing order."""
+    points: dict[str, list[str]] = {name: [] for name in layout.bodies}
+
+    def add(body, p):
+        if p not in points[body]:
+            points[body].append(p)
+
+    for joint in layout.joints.values():
+        for body in (joint.parent, joint.child):
+            if joint.type == "revolute" and body == joint.child and body != "knuckle":
+                add(body, joint.axis[0])
+                add(body, joint.axis[1])
+            add(body, joint.at)
+    add(layout.tyre.body, layout.tyre.wheel_center)
+    add("strut_upper", layout.strut.upper)
+    add("strut_lower", layout.strut.lower)
+    return points
+
+
+def draw_layout(car, ax=None, title: str | None = None, elev: float = 12.0, azim: float = -60.0):
+    """A 3-D drawing of a quarter car's linkage at equilibrium, with the
+    paper's Table 1 body numbers (Figs 2a and 14).
+
+    Parameters
+    ----------
+    car : QuarterCar
+    ax : mpl_toolkits.mplot3d.Axes3D, optional
+    title : str, optional
+    elev, azim : float
+        View angles (deg).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    import matplotlib.pyplot as plt
+
+    from qcar.multibody import TABLE_1_BODY_NUMBERS
+
+    layout = car.layout
+    if ax is None:
+        fig = plt.figure(figsize=(6.4, 5.6))
+        ax = fig.add_subplot(projection="3d")
+    else:
+        fig = ax.figure
+    q = car.equilibrium().q
+    colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    for k, (body, names) in enumerate(_body_points(layout).items()):
+        if body == "chassis" or not names:
+            continue
+        xyz = np.array([car.world_point(body, layout.point(p), q) for p in names])
+        loop = np.vstack([xyz, xyz[:1]]) if len(xyz) > 2 else xyz
+        colour = colours[k % len(colours)]
+        ax.plot(*loop.T, "-o", color=colour, lw=2.5 if body.startswith("strut") else 1.8, ms=3)
+        centre = xyz.mean(axis=0)
+        ax.text(*centre, f" {TABLE_1_BODY_NUMBERS.get(body, '')}", color=colour, fontsize=11, weight="bold")
+    # the wheel: a circle in the wheel plane, and the chassis pivots as squares
+    centre = car.world_point(layout.tyre.body, layout.point(layout.tyre.wheel_center), q)
+    angle = np.linspace(0, 2 * np.pi, 73)
+    r = layout.tyre.radius
+    ax.plot(centre[0] + r * np.cos(angle), centre[1] + 0 * angle, centre[2] + r * np.sin(angle), color="0.3", lw=1)
+    ax.plot([centre[0] - 0.4, centre[0] + 0.4], [centre[1]] * 2, [centre[2] - r] * 2, color="0.5", lw=3)
+    ax.text(centre[0] + 0.35, centre[1], centre[2] - r, " 6", color="0.3", fontsize=11, weight="bold")
+    chassis = [p for p in _body_points(layout)["chassis"]]
+    xyz = np.array([car.world_point("chassis", layout.point(p), q) for p in chassis])
+    ax.scatter(*xyz.T, marker="s", color="k", s=18)
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+    ax.set_zlabel("z (m)")
+    ax.view_init(elev=elev, azim=azim)
+    ax.set_box_aspect(np.ptp(np.vstack([xyz, centre + [0, 0, -r]]), axis=0) + 0.3)
+    ax.set_title(title or layout.name, fontsize=10)
+    fig.tight_layout()
+    return fig
+
+
+def kinematic_curves(sweeps: Mapping, axes=None):
+    """Motion ratio, wheel rate, camber and toe against wheel travel.
+
+    Parameters
+    ----------
+    sweeps : mapping
+        Label to :class:`qcar.kinematics.TravelSweep`.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    import matplotlib.pyplot as plt
+
+    if axes is None:
+        fig, axes = plt.subplots(2, 2, figsize=(8.0, 5.6), sharex=True)
+    else:
+        fig = axes.flat[0].figure
+    panels = [("motion_ratio", "motion ratio (-)", 1.0), ("wheel_rate", "wheel rate (kN/m)", 1e-3),
+              ("camber", "camber change (deg)", 1.0), ("toe", "toe change (deg, + in)", 1.0)]
+    for ax, (field, label, scale) in zip(axes.flat, panels):
+        for name, sweep in sweeps.items():
+            ax.plot(1e3 * sweep.travel, scale * getattr(sweep, field), label=name)
+        ax.set_ylabel(label)
+        ax.grid(True, alpha=0.3)
+    for ax in axes[-1]:
+        ax.set_xlabel("wheel travel (mm, + bump)")
+    axes.flat[0].legend(fontsize=8)
+    fig.tight_layout()
+    return fig
+
+
+def time_responses(t, series: Mapping, ylabel: str, title: str = "", scale: float = 1e3,
+                   styles: Mapping | None = None, ax=None):
+    """Several time responses on one axis.
+
+    Parameters
+    ----------
+    t : array_like
+        Time (s).
+    series : mapping
+        Label to response values, same length as ``t`` (SI units).
+    ylabel : str
+        Axis label, in the unit after ``scale``.
+    scale : float
+        Factor applied to the values (default m to mm).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    import matplotlib.pyplot as plt
+
+    if ax is None:
+        fig, ax = plt.subplots(figsize=(6.4, 3.6))
+    else:
+        fig = ax.figure
+    for label, values in series.items():
+        ax.plot(t, scale * np.asarray(values), label=label, **(styles or {}).get(label, {}))
+    ax.set_xlabel("time (s)")
+    ax.set_ylabel(ylabel)
+    if title:
+        ax.set_title(title, fontsize=10)
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8)
     fig.tight_layout()
     return fig

@@ -45,6 +45,8 @@ def format_value(value, digits: int = 6) -> str:
         return "yes" if value else "no"
     if isinstance(value, str):
         return value
+    if isinstance(value, (int, np.integer)):
+        return str(int(value))
     value = float(value)
     if value == 0:
         return "0"
