@@ -15,6 +15,15 @@ from qcar.equivalent import deflection_system
 __all__ = ["draw_two_mass", "deflection_step_responses", "draw_layout", "kinematic_curves", "time_responses"]
 
 
+def _figure(ax, figsize):
+    """The figure and axes to draw on: ``ax``'s, or a new pair."""
+    import matplotlib.pyplot as plt
+
+    if ax is None:
+        return plt.subplots(figsize=figsize)
+    return ax.figure, ax
+
+
 # --- figures ---------------------------------------------------------------
 
 
@@ -58,12 +67,7 @@ def draw_two_mass(ax=None):
     -------
     matplotlib.figure.Figure
     """
-    import matplotlib.pyplot as plt
-
-    if ax is None:
-        fig, ax = plt.subplots(figsize=(4.2, 5.0))
-    else:
-        fig = ax.figure
+    fig, ax = _figure(ax, (4.2, 5.0))
     line = dict(color="k", lw=1.3)
     # road and tyre
     ax.plot([-0.9, 0.9], [0, 0], "k", lw=1.5)
@@ -116,12 +120,8 @@ def deflection_step_responses(systems: Mapping, t_final: float = 3.0, amplitude:
     matplotlib.figure.Figure
     """
     import control
-    import matplotlib.pyplot as plt
 
-    if ax is None:
-        fig, ax = plt.subplots(figsize=(6.4, 3.6))
-    else:
-        fig = ax.figure
+    fig, ax = _figure(ax, (6.4, 3.6))
     t = np.linspace(0.0, t_final, 1501)
     for label, sys in systems.items():
         response = control.forced_response(deflection_system(sys), t, amplitude * np.ones_like(t))
@@ -263,12 +263,7 @@ def time_responses(t, series: Mapping, ylabel: str, title: str = "", scale: floa
     -------
     matplotlib.figure.Figure
     """
-    import matplotlib.pyplot as plt
-
-    if ax is None:
-        fig, ax = plt.subplots(figsize=(6.4, 3.6))
-    else:
-        fig = ax.figure
+    fig, ax = _figure(ax, (6.4, 3.6))
     for label, values in series.items():
         ax.plot(t, scale * np.asarray(values), label=label, **(styles or {}).get(label, {}))
     ax.set_xlabel("time (s)")
