@@ -9,6 +9,7 @@ parts:
   - caption: The multibody model
     chapters:
       - file: book/03-multibody-model
+      - file: book/04-reduction
   - caption: Appendix
     chapters:
       - file: book/appendix-layouts

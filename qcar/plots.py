@@ -12,7 +12,8 @@ import numpy as np
 
 from qcar.equivalent import deflection_system
 
-__all__ = ["draw_two_mass", "deflection_step_responses", "draw_layout", "kinematic_curves", "time_responses"]
+__all__ = ["draw_two_mass", "deflection_step_responses", "draw_layout", "draw_mode_shapes", "hankel_singular_values",
+           "deflection_bode", "kinematic_curves", "time_responses"]
 
 
 def _figure(ax, figsize):
@@ -155,6 +156,43 @@ def _body_points(layout) -> dict[str, list[str]]:
     return points
 
 
+def _draw_linkage(ax, car, q, colour=None, labels=True, lw_scale=1.0, alpha=1.0):
+    """Draw every body but the chassis as a polygon through its hardpoints."""
+    import matplotlib.pyplot as plt
+
+    from qcar.multibody import TABLE_1_BODY_NUMBERS
+
+    layout = car.layout
+    colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    for k, (body, names) in enumerate(_body_points(layout).items()):
+        if body == "chassis" or not names:
+            continue
+        xyz = np.array([car.world_point(body, layout.point(p), q) for p in names])
+        loop = np.vstack([xyz, xyz[:1]]) if len(xyz) > 2 else xyz
+        c = colour or colours[k % len(colours)]
+        ax.plot(*loop.T, "-o", color=c, lw=lw_scale * (2.5 if body.startswith("strut") else 1.8), ms=3, alpha=alpha)
+        if labels:
+            ax.text(*xyz.mean(axis=0), f" {TABLE_1_BODY_NUMBERS.get(body, '')}", color=c, fontsize=11,
+                    weight="bold")
+    centre = car.world_point(layout.tyre.body, layout.point(layout.tyre.wheel_center), q)
+    angle = np.linspace(0, 2 * np.pi, 73)
+    r = layout.tyre.radius
+    ax.plot(centre[0] + r * np.cos(angle), centre[1] + 0 * angle, centre[2] + r * np.sin(angle),
+            color=colour or "0.3", lw=lw_scale, alpha=alpha)
+    chassis = np.array([car.world_point("chassis", layout.point(p), q) for p in _body_points(layout)["chassis"]])
+    ax.scatter(*chassis.T, marker="s", color=colour or "k", s=18, alpha=alpha)
+    return chassis, centre, r
+
+
+def _finish_3d(ax, points, title, elev, azim):
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+    ax.set_zlabel("z (m)")
+    ax.view_init(elev=elev, azim=azim)
+    ax.set_box_aspect(np.ptp(points, axis=0) + 0.3)
+    ax.set_title(title, fontsize=10)
+
+
 def draw_layout(car, ax=None, title: str | None = None, elev: float = 12.0, azim: float = -60.0):
     """A 3-D drawing of a quarter car's linkage at equilibrium, with the
     paper's Table 1 body numbers (Figs 2a and 14).
@@ -173,41 +211,78 @@ def draw_layout(car, ax=None, title: str | None = None, elev: float = 12.0, azim
     """
     import matplotlib.pyplot as plt
 
-    from qcar.multibody import TABLE_1_BODY_NUMBERS
-
-    layout = car.layout
     if ax is None:
         fig = plt.figure(figsize=(6.4, 5.6))
         ax = fig.add_subplot(projection="3d")
     else:
         fig = ax.figure
-    q = car.equilibrium().q
-    colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
-    for k, (body, names) in enumerate(_body_points(layout).items()):
-        if body == "chassis" or not names:
-            continue
-        xyz = np.array([car.world_point(body, layout.point(p), q) for p in names])
-        loop = np.vstack([xyz, xyz[:1]]) if len(xyz) > 2 else xyz
-        colour = colours[k % len(colours)]
-        ax.plot(*loop.T, "-o", color=colour, lw=2.5 if body.startswith("strut") else 1.8, ms=3)
-        centre = xyz.mean(axis=0)
-        ax.text(*centre, f" {TABLE_1_BODY_NUMBERS.get(body, '')}", color=colour, fontsize=11, weight="bold")
-    # the wheel: a circle in the wheel plane, and the chassis pivots as squares
-    centre = car.world_point(layout.tyre.body, layout.point(layout.tyre.wheel_center), q)
-    angle = np.linspace(0, 2 * np.pi, 73)
-    r = layout.tyre.radius
-    ax.plot(centre[0] + r * np.cos(angle), centre[1] + 0 * angle, centre[2] + r * np.sin(angle), color="0.3", lw=1)
+    chassis, centre, r = _draw_linkage(ax, car, car.equilibrium().q)
     ax.plot([centre[0] - 0.4, centre[0] + 0.4], [centre[1]] * 2, [centre[2] - r] * 2, color="0.5", lw=3)
     ax.text(centre[0] + 0.35, centre[1], centre[2] - r, " 6", color="0.3", fontsize=11, weight="bold")
-    chassis = [p for p in _body_points(layout)["chassis"]]
-    xyz = np.array([car.world_point("chassis", layout.point(p), q) for p in chassis])
-    ax.scatter(*xyz.T, marker="s", color="k", s=18)
-    ax.set_xlabel("x (m)")
-    ax.set_ylabel("y (m)")
-    ax.set_zlabel("z (m)")
-    ax.view_init(elev=elev, azim=azim)
-    ax.set_box_aspect(np.ptp(np.vstack([xyz, centre + [0, 0, -r]]), axis=0) + 0.3)
-    ax.set_title(title or layout.name, fontsize=10)
+    _finish_3d(ax, np.vstack([chassis, centre + [0, 0, -r]]), title or car.layout.name, elev, azim)
+    fig.tight_layout()
+    return fig
+
+
+def draw_mode_shapes(car, count: int = 2, amplitude: float = 0.05, elev: float = 12.0, azim: float = -60.0):
+    """The slowest modes of a model drawn on its linkage (the paper's Fig. 5).
+
+    Each mode's real shape is scaled so that the body or the wheel centre
+    moves by ``amplitude`` (m), and drawn over the equilibrium (grey).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    import matplotlib.pyplot as plt
+
+    m = car.matrices()
+    lam, V = np.linalg.eig(m.A)
+    upper = [i for i in np.argsort(np.abs(lam)) if lam[i].imag > 0][:count]
+    fig = plt.figure(figsize=(5.2 * count, 5.0))
+    q0 = car.equilibrium().q
+    for k, i in enumerate(upper):
+        eta = V[1::2, i]  # coordinate part of the interleaved states
+        eta = np.real(eta / eta[np.argmax(np.abs(eta))])
+        wheel = m.C_out[2, 1::2] @ eta
+        body = m.C_out[0, 1::2] @ eta
+        q = car._retract(q0, m.S @ (eta * amplitude / max(abs(wheel), abs(body))))
+        ax = fig.add_subplot(1, count, k + 1, projection="3d")
+        chassis, centre, r = _draw_linkage(ax, car, q0, colour="0.75", labels=False, alpha=0.8)
+        _draw_linkage(ax, car, q, labels=False)
+        fn = abs(lam[i]) / (2 * np.pi)
+        _finish_3d(ax, np.vstack([chassis, centre + [0, 0, -r]]),
+                   f"mode {k + 1}: {fn:.2f} Hz, body {body / max(abs(wheel), abs(body)):+.2f}, "
+                   f"wheel {wheel / max(abs(wheel), abs(body)):+.2f}", elev, azim)
+    fig.tight_layout()
+    return fig
+
+
+def hankel_singular_values(hsv, kept: int, ax=None):
+    """The Hankel singular values, the retained ones highlighted (Fig. 6)."""
+    fig, ax = _figure(ax, (6.4, 3.4))
+    index = np.arange(1, len(hsv) + 1)
+    ax.bar(index, hsv, color=["tab:blue" if i <= kept else "0.7" for i in index])
+    ax.set_yscale("log")
+    ax.set_xlabel("state of the balanced realisation")
+    ax.set_ylabel("Hankel singular value")
+    ax.set_title(f"Fig. 6: Hankel singular values ({kept} kept, blue)", fontsize=10)
+    ax.grid(True, axis="y", alpha=0.3)
+    fig.tight_layout()
+    return fig
+
+
+def deflection_bode(systems: Mapping, styles: Mapping | None = None, ax=None):
+    """Magnitude of the transfer function ``u -> z1 - z4`` (m/N) against frequency."""
+    fig, ax = _figure(ax, (6.4, 3.6))
+    f = np.logspace(-1, 2.5, 600)
+    for label, sys in systems.items():
+        response = deflection_system(sys)(2j * np.pi * f)
+        ax.loglog(f, np.abs(np.squeeze(response)), label=label, **(styles or {}).get(label, {}))
+    ax.set_xlabel("frequency (Hz)")
+    ax.set_ylabel(r"$|(z_s - z_u)/u|$ (m/N)")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=8)
     fig.tight_layout()
     return fig
 

@@ -59,3 +59,49 @@ def modes_table(systems: dict, count: int = 2) -> Table:
         rows.append((name, *[v for m in modes for v in (m["fn"], m["zeta"])]))
     columns = ["model"] + [c for i in range(count) for c in (f"f{i + 1} (Hz)", f"zeta{i + 1}")]
     return Table(columns, rows, title="Slowest modes", digits=4)
+
+
+def reduced_models(full, order: int = 4) -> dict:
+    """Models I, II and III of ``full`` (:data:`qcar.reduce.REDUCTIONS`)."""
+    from qcar.reduce import REDUCTIONS
+
+    return {name: method(full, order) for name, method in REDUCTIONS.items()}
+
+
+def table_2(models: dict):
+    """Our reduced models' eigenvalues and frequencies beside the paper's Table 2."""
+    from qcar.recompute import slow_modes
+    from qcar.tables import compare
+
+    return compare("Table 2, our double wishbone: eigenvalues (1/s) and natural frequencies (Hz)",
+                   paper.TABLE_2.rows, {name: slow_modes(m.sys.A) for name, m in models.items()})
+
+
+def table_3(models: dict):
+    """Our reduced models' eq. (16) coefficients beside the paper's Table 3."""
+    from qcar.equivalent import deflection_transfer_function
+    from qcar.tables import compare
+
+    return compare("Table 3, our double wishbone: coefficients of eq. (16)", paper.TABLE_3.rows,
+                   {name: deflection_transfer_function(m.sys).coefficients for name, m in models.items()},
+                   digits=5)
+
+
+def table_4(models: dict, component_data) -> tuple:
+    """Our equivalent parameters beside the paper's Table 4, and beside our component data.
+
+    Returns
+    -------
+    against_paper, against_component : Comparison
+    """
+    from qcar.equivalent import equivalent_parameters
+    from qcar.tables import compare
+    from qcar.twomass import PARAMETER_UNITS
+
+    ours = {name: equivalent_parameters(m.sys).parameters.as_dict() for name, m in models.items()}
+    against_paper = compare("Table 4, our double wishbone against the paper's", paper.TABLE_4.rows, ours,
+                            unit=PARAMETER_UNITS)
+    against_component = compare("Our equivalent parameters against our component data",
+                                {name: dict(component_data) for name in ours}, ours, unit=PARAMETER_UNITS,
+                                reference="component data")
+    return against_paper, against_component

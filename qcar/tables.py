@@ -136,6 +136,7 @@ class Comparison:
     bounds: tuple | None = None
     digits: int = 6
     unit: Mapping[str, str] = field(default_factory=dict)
+    reference: str = "paper"
 
     @property
     def relative_differences(self) -> np.ndarray:
@@ -157,7 +158,7 @@ class Comparison:
         return np.array([abs(o - p) <= b for (_, _, p, o), b in zip(self.rows, self.bounds)])
 
     def table(self) -> Table:
-        columns = ["", "quantity", "paper", "qcar", "difference"]
+        columns = ["", "quantity", self.reference, "qcar", "difference"]
         if self.bounds is not None:
             columns += ["rounding allows", "within rounding"]
         rows = []
@@ -189,6 +190,7 @@ def compare(
     bounds: Mapping[str, Mapping[str, float]] | None = None,
     unit: Mapping[str, str] | None = None,
     digits: int = 6,
+    reference: str = "paper",
 ) -> Comparison:
     """Build a :class:`Comparison` from nested mappings ``group -> quantity -> value``.
 
@@ -205,6 +207,8 @@ def compare(
         ``{quantity: unit}`` for the headings.
     digits : int
         Significant figures shown.
+    reference : str
+        Heading of the ``printed`` column.
 
     Examples
     --------
@@ -219,4 +223,4 @@ def compare(
             if bounds is not None:
                 row_bounds.append(bounds[group][q])
     return Comparison(title, tuple(rows), tuple(row_bounds) if bounds is not None else None,
-                      digits, dict(unit or {}))
+                      digits, dict(unit or {}), reference)

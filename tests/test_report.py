@@ -1,0 +1,31 @@
+"""Tests of qcar.report on the shipped layouts."""
+
+import numpy as np
+import pytest
+
+import qcar
+from qcar import paper, report
+
+
+def test_state_counts_include_the_paper_row():
+    # Reference: paper Section 2.2, 16 DOF and 32 states.
+    table = report.state_counts({"dw": qcar.QuarterCar("double_wishbone", "compliance")})
+    assert table.rows[0][3:] == (16, 32)
+    assert table.rows[-1][3:] == (paper.DEGREES_OF_FREEDOM, paper.STATE_COUNT)
+
+
+def test_oscillatory_modes_of_the_two_mass_model():
+    # Reference: analytic: eigenvalues of the two-mass A from qcar.twomass.
+    sys = qcar.two_mass_model(paper.COMPONENT_DATA_DOUBLE_WISHBONE)
+    lam = np.linalg.eigvals(sys.A)
+    expected = sorted(np.abs(lam[lam.imag > 0]) / (2 * np.pi))
+    assert [m["fn"] for m in report.oscillatory_modes(sys)] == pytest.approx(expected, rel=1e-12)
+
+
+def test_equivalent_parameters_of_the_double_wishbone_differ_from_component_data():
+    # Reference: paper Table 4: equivalent ms, mu and kt exceed the component data.
+    models = report.reduced_models(qcar.QuarterCar("double_wishbone", "compliance").linearize())
+    _, against_component = report.table_4(models, paper.COMPONENT_DATA_DOUBLE_WISHBONE)
+    rel = {(g, q): r for (g, q, _, _), r in zip(against_component.rows, against_component.relative_differences)}
+    for model in models:
+        assert rel[(model, "ms")] > 0.2 and rel[(model, "mu")] > 0.1 and rel[(model, "kt")] > 0.2
