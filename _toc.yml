@@ -10,6 +10,7 @@ parts:
     chapters:
       - file: book/03-multibody-model
       - file: book/04-reduction
+      - file: book/05-what-equivalent-parameters-measure
   - caption: Appendix
     chapters:
       - file: book/appendix-layouts
