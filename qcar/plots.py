@@ -13,7 +13,7 @@ import numpy as np
 from qcar.equivalent import deflection_system
 
 __all__ = ["draw_two_mass", "deflection_step_responses", "draw_layout", "draw_mode_shapes", "hankel_singular_values",
-           "deflection_bode", "kinematic_curves", "time_responses"]
+           "deflection_bode", "kinematic_curves", "time_responses", "errors_against_order"]
 
 
 def _figure(ax, figsize):
@@ -346,6 +346,21 @@ def time_responses(t, series: Mapping, ylabel: str, title: str = "", scale: floa
     if title:
         ax.set_title(title, fontsize=10)
     ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    return fig
+
+
+def errors_against_order(orders, errors: Mapping, ylabel: str, chosen: int | None = None, ax=None):
+    """Reduction error against model order, one line per method (log scale)."""
+    fig, ax = _figure(ax, (6.4, 3.4))
+    for label, values in errors.items():
+        ax.semilogy(orders, values, "-o", label=label)
+    if chosen is not None:
+        ax.axvline(chosen, color="0.5", ls=":")
+    ax.set_xlabel("states kept")
+    ax.set_ylabel(ylabel)
+    ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=8)
     fig.tight_layout()
     return fig

@@ -38,6 +38,7 @@ __all__ = [
     "hankel_singular_values",
     "REDUCTIONS",
     "relative_error",
+    "step_error",
 ]
 
 
@@ -193,3 +194,18 @@ def relative_error(full: control.StateSpace, reduced: control.StateSpace, freque
     err = max(np.linalg.norm(G[:, :, k] - Gr[:, :, k], 2) for k in range(w.size))
     ref = max(np.linalg.norm(G[:, :, k], 2) for k in range(w.size))
     return float(err / ref)
+
+
+def step_error(full: control.StateSpace, reduced: control.StateSpace, t_final: float = 3.0) -> float:
+    """Largest relative step-response error of the channels the paper plots:
+    ``u -> z1 - z4`` (Fig. 7) and ``w -> z1``, ``w -> z4`` (Fig. 8), each
+    relative to the original's peak, over ``t_final`` seconds."""
+    from qcar.equivalent import deflection_system
+
+    t = np.linspace(0.0, t_final, 1501)
+    errors = []
+    for channel in (lambda s: deflection_system(s), lambda s: s[[0], [1]], lambda s: s[[2], [1]]):
+        a = np.squeeze(control.step_response(channel(full), t).outputs)
+        b = np.squeeze(control.step_response(channel(reduced), t).outputs)
+        errors.append(np.max(np.abs(a - b)) / np.max(np.abs(a)))
+    return float(max(errors))

@@ -92,3 +92,10 @@ def test_three_reductions_of_the_compliance_double_wishbone_agree():
         eig[name] = np.array(sorted(lam[lam.imag > 0], key=abs))
     for name in ("Model II", "Model III"):
         assert_allclose(eig[name], eig["Model I"], rtol=1e-2)
+
+
+def test_step_error_is_zero_for_the_model_itself_and_small_at_order_four():
+    # Reference: identity; and the chapter's criterion: four states within 10 %.
+    full = qcar.QuarterCar("double_wishbone", "compliance").linearize()
+    assert reduce.step_error(full, full) == 0.0
+    assert reduce.step_error(full, reduce.balanced_truncation(full, 4).sys) < 0.1
