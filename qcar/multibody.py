@@ -684,7 +684,7 @@ class QuarterCar:
 
         return rhs, pose, basis
 
-    def simulate(self, t, u=0.0, w=0.0, rtol: float = 1e-8, atol: float = 1e-11) -> "Simulation":
+    def simulate(self, t, u=0.0, w=0.0, rtol: float = 1e-8, atol: float = 1e-11, breaks=()) -> "Simulation":
         """Nonlinear response from static equilibrium.
 
         The equations of motion are integrated in the independent
@@ -706,6 +706,9 @@ class QuarterCar:
             interpolated).
         rtol, atol : float
             Integrator tolerances (atol in m and m/s).
+        breaks : sequence of float
+            Times (s) where ``u`` or ``w`` jump; the integration restarts
+            there instead of stepping across the discontinuity.
 
         Returns
         -------
@@ -743,15 +746,25 @@ class QuarterCar:
         rhs, pose, basis = self._partitioned_rhs(independent, u_of, w_of)
         d = len(independent)
         y0 = np.concatenate([eq.q[list(independent)], np.zeros(d)])
-        sol = solve_ivp(rhs, (t[0], t[-1]), y0, method="DOP853", t_eval=t, rtol=rtol, atol=atol)
-        if not sol.success:
-            raise RuntimeError(f"simulate: the integrator failed: {sol.message}")
+        edges = np.unique(np.concatenate([[t[0]], [b for b in breaks if t[0] < b < t[-1]], [t[-1]]]))
+        states, evaluations = [], 0
+        for k, (start, stop) in enumerate(zip(edges[:-1], edges[1:])):
+            last = k == len(edges) - 2
+            inside = t[(t >= start) & ((t <= stop) if last else (t < stop))]
+            sol = solve_ivp(rhs, (start, stop), y0, method="DOP853", t_eval=inside, rtol=rtol, atol=atol,
+                            dense_output=True)
+            if not sol.success:
+                raise RuntimeError(f"simulate: the integrator failed: {sol.message}")
+            states.append(sol.y)
+            evaluations += int(sol.nfev)
+            y0 = sol.sol(stop)
+        sol_y = np.hstack(states)
         z1, z4, z1dot, z4dot, residual = [], [], [], [], 0.0
         self._set(eq.q)
         wheel0 = self._world_point(self.layout.tyre.body, self._wheel_center)[2]
         chassis0 = eq.q[self._chassis_dof]
         positions = []
-        for y in sol.y.T:
+        for y in sol_y.T:
             q = pose(y[:d])
             self._set(q)
             S, _ = basis()
@@ -765,7 +778,7 @@ class QuarterCar:
             z4dot.append(Jw @ v)
             positions.append(q.copy())
         return Simulation(t=t, z1=np.array(z1), z1dot=np.array(z1dot), z4=np.array(z4), z4dot=np.array(z4dot),
-                          q=np.array(positions), closure_residual=residual, evaluations=int(sol.nfev))
+                          q=np.array(positions), closure_residual=residual, evaluations=evaluations)
 
     # --- descriptions ---------------------------------------------------------------
 
