@@ -11,6 +11,10 @@ parts:
       - file: book/03-multibody-model
       - file: book/04-reduction
       - file: book/05-what-equivalent-parameters-measure
+  - caption: The experimental route and suspension structure
+    chapters:
+      - file: book/06-experimental-route
+      - file: book/07-macpherson
   - caption: Appendix
     chapters:
       - file: book/appendix-layouts

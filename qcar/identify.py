@@ -34,7 +34,8 @@ import numpy as np
 import scipy.linalg
 import scipy.optimize
 
-__all__ = ["Measurement", "Fit", "arx", "output_error", "experiment", "continuous_from_zoh"]
+__all__ = ["Measurement", "Fit", "arx", "output_error", "experiment", "continuous_from_zoh", "parameter_errors",
+           "noise_study"]
 
 _COEFFICIENTS = ("a3", "a2", "a1", "a0", "b2", "b1", "b0")
 
@@ -237,9 +238,11 @@ def output_error(t, u, y, start=None) -> Fit:
         c = dict(zip(_COEFFICIENTS, x * scale))
         return _simulate_held(control.tf([c["b2"], c["b1"], c["b0"]], [1.0, c["a3"], c["a2"], c["a1"], c["a0"]]), t, u)
 
-    def residual(x):
+    big = 1e3 * np.max(np.abs(y))
+
+    def residual(x):  # unstable trial models: large but finite residuals
         r = simulate(x) - y
-        return np.where(np.isfinite(r), r, 1e3 * np.max(np.abs(y)))  # unstable trials: large, finite
+        return np.clip(np.where(np.isfinite(r), r, big), -big, big)
 
     result = scipy.optimize.least_squares(residual, c0 / scale, method="trf", x_scale="jac")
     c = {k: float(v) for k, v in zip(_COEFFICIENTS, result.x * scale)}
@@ -311,3 +314,48 @@ def experiment(car, kind: str = "step", duration: float = 3.0, rate: float = 200
     noise = 0.0 if snr_db is None else float(np.sqrt(np.mean(y_clean**2)) / 10 ** (snr_db / 20))
     y = y_clean + noise * rng.standard_normal(n)
     return Measurement(t=t, u=u, y=y, y_clean=y_clean, noise=noise)
+
+
+def parameter_errors(fit: Fit, reference) -> float:
+    """Largest relative error of the eq. (17) parameters of ``fit`` against
+    ``reference`` (a mapping ks, bs, ms, mu, kt); ``inf`` when the fit gives
+    no physical two-mass model."""
+    from qcar.twomass import equivalent_parameters
+
+    try:
+        p = equivalent_parameters(**{k: fit.coefficients[k] for k in ("a3", "a2", "a1", "a0", "b0")}).as_dict()
+    except ValueError:
+        return float("inf")
+    return float(max(abs(p[k] / reference[k] - 1) for k in p))
+
+
+def noise_study(car, reference, snrs=(None, 60.0, 40.0, 30.0, 20.0), kinds=("step", "prbs", "chirp"),
+                rate: float = 200.0, duration: float = 4.0, amplitude: float = 100.0, seed: int = 2000) -> dict:
+    """Equivalent-parameter error against sensor noise, experiment and method.
+
+    The experiments are simulated on the linearised model (the noise, not the
+    nonlinearity, is under study), with seeds ``seed + i`` for the i-th SNR.
+    Output error starts from the nominal two-mass model (the layout's
+    component data), as an engineer would.
+
+    Returns
+    -------
+    dict
+        ``{(method, kind): [largest relative parameter error per SNR]}``.
+    """
+    from qcar.twomass import coefficients as two_mass_coefficients
+
+    nominal = two_mass_coefficients(**car.layout.component_data)
+    results = {}
+    for kind in kinds:
+        for i, snr in enumerate(snrs):
+            data = experiment(car, kind, duration=duration, rate=rate, amplitude=amplitude, snr_db=snr,
+                              seed=seed + i, linear=True)
+            try:
+                arx_error = parameter_errors(arx(data.t, data.u, data.y), reference)
+            except ValueError:
+                arx_error = float("inf")
+            oe_error = parameter_errors(output_error(data.t, data.u, data.y, start=nominal), reference)
+            results.setdefault(("ARX", kind), []).append(arx_error)
+            results.setdefault(("output error", kind), []).append(oe_error)
+    return results

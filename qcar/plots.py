@@ -13,7 +13,7 @@ import numpy as np
 from qcar.equivalent import deflection_system
 
 __all__ = ["draw_two_mass", "deflection_step_responses", "draw_layout", "draw_mode_shapes", "hankel_singular_values",
-           "deflection_bode", "kinematic_curves", "time_responses", "errors_against_order"]
+           "deflection_bode", "kinematic_curves", "time_responses", "errors_against_order", "noise_study"]
 
 
 def _figure(ax, figsize):
@@ -362,5 +362,31 @@ def errors_against_order(orders, errors: Mapping, ylabel: str, chosen: int | Non
     ax.set_ylabel(ylabel)
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=8)
+    fig.tight_layout()
+    return fig
+
+
+def noise_study(snrs, results: Mapping, ax=None):
+    """Largest equivalent-parameter error against sensor SNR, per method and experiment.
+
+    ``results`` maps ``(method, experiment)`` to errors per SNR (``None`` in
+    ``snrs`` is the noise-free case, drawn at the right); errors of no
+    physical model (inf) are drawn at the top of the axis.
+    """
+    fig, ax = _figure(ax, (6.4, 3.8))
+    labels = ["none" if s is None else f"{s:g}" for s in snrs]
+    x = np.arange(len(snrs))
+    for (method, kind), errors in results.items():
+        values = np.minimum(np.asarray(errors, dtype=float), 10.0)
+        ax.semilogy(x, np.maximum(values, 1e-6), "-o" if method == "output error" else "--s",
+                    label=f"{method}, {kind}")
+    ax.set_xticks(x, labels)
+    ax.set_xlabel("sensor signal-to-noise ratio (dB)")
+    ax.set_ylabel("largest relative parameter error")
+    ax.axhline(0.01, color="0.5", ls=":")
+    ax.set_ylim(1e-6, 20)
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=7, ncol=2)
+    ax.set_title("Equivalent parameters from noisy experiments (10 = no physical model)", fontsize=10)
     fig.tight_layout()
     return fig
