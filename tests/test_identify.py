@@ -84,3 +84,12 @@ def test_noise_has_the_stated_snr():
     rms = np.sqrt(np.mean(data.y_clean**2))
     assert data.noise == pytest.approx(rms / 10.0, rel=1e-12)
     assert np.std(data.y - data.y_clean) == pytest.approx(data.noise, rel=0.15)
+
+
+def test_arx_on_the_nonlinear_double_wishbone_matches_the_model_route():
+    # Reference: the linearised model's own eq. (17) parameters (the model route);
+    # issue acceptance: noise-free step data within 1 %.
+    car = qcar.QuarterCar("double_wishbone")
+    reference = qcar.equivalent_parameters(car.linearize()).parameters.as_dict()
+    data = identify.experiment(car, "step", duration=3.0, rate=200.0, amplitude=100.0)
+    assert identify.parameter_errors(identify.arx(data.t, data.u, data.y), reference) < 1e-2

@@ -99,3 +99,13 @@ def test_step_error_is_zero_for_the_model_itself_and_small_at_order_four():
     full = qcar.QuarterCar("double_wishbone", "compliance").linearize()
     assert reduce.step_error(full, full) == 0.0
     assert reduce.step_error(full, reduce.balanced_truncation(full, 4).sys) < 0.1
+
+
+def test_macpherson_compliance_reduces_to_physical_parameters():
+    # Reference: paper Table 6: the compliance model's equivalent parameters
+    # are physical and within 30 % of the component data.
+    full = qcar.QuarterCar("macpherson", "compliance").linearize()
+    data = qcar.load_layout("macpherson").component_data
+    for method in reduce.REDUCTIONS.values():
+        p = qcar.equivalent_parameters(method(full, 4).sys).parameters.as_dict()
+        assert all(abs(p[k] / data[k] - 1) < 0.3 for k in data)
