@@ -221,6 +221,47 @@ class Layout:
         points[name] = tuple(float(v) for v in xyz)
         return self.replace(hardpoints=MappingProxyType(points))
 
+    def with_value(self, path: str, value: float) -> "Layout":
+        """A copy with one number changed, validated again.
+
+        Parameters
+        ----------
+        path : str
+            Dotted path into the file's tables, with ``x``, ``y``, ``z`` for
+            a hardpoint's coordinates and ``[i]`` for a list entry, e.g.
+            ``"hardpoints.strut_lower.y"``, ``"strut.spring_stiffness"``,
+            ``"bushings.top_mount.translational_stiffness[2]"``.
+        value : float
+            In the field's SI unit.
+
+        Examples
+        --------
+        >>> import qcar
+        >>> qcar.load_layout("coaxial").with_value("hardpoints.strut_lower.z", 0.06).hardpoints["strut_lower"]
+        (0.0, 0.75, 0.06)
+        """
+        data = self.to_dict()
+        keys = path.replace("[", ".").replace("]", "").split(".")
+        if len(keys) == 3 and keys[0] == "hardpoints" and keys[2] in ("x", "y", "z"):
+            keys[2] = "xyz".index(keys[2])
+        node = data
+        for k in keys[:-1]:
+            k = int(k) if isinstance(k, str) and k.isdigit() else k
+            try:
+                node = node[k]
+            except (KeyError, IndexError, TypeError):
+                raise LayoutError(self.path, path, "no such field") from None
+        last = keys[-1]
+        last = int(last) if isinstance(last, str) and last.isdigit() else last
+        try:
+            node[last]
+        except (KeyError, IndexError, TypeError):
+            raise LayoutError(self.path, path, "no such field") from None
+        if isinstance(node[last], (dict, list, str)):
+            raise LayoutError(self.path, path, "is not a number")
+        node[last] = float(value)
+        return _validate(data, self.path, check_component_data=False)
+
     def point(self, name: str) -> np.ndarray:
         """Hardpoint ``name`` as an array (m)."""
         return np.array(self.hardpoints[name], dtype=float)

@@ -101,11 +101,18 @@ def test_step_error_is_zero_for_the_model_itself_and_small_at_order_four():
     assert reduce.step_error(full, reduce.balanced_truncation(full, 4).sys) < 0.1
 
 
-def test_macpherson_compliance_reduces_to_physical_parameters():
-    # Reference: paper Table 6: the compliance model's equivalent parameters
-    # are physical and within 30 % of the component data.
+def test_macpherson_compliance_reductions():
+    # Reference: paper Section 2.3.4 warns that dominant modes and the most
+    # controllable-observable states need not coincide. On our MacPherson
+    # compliance model Model I keeps bounce and hop and gives parameters
+    # within 30 % of the component data (paper Table 6), while balanced
+    # truncation to 4 states keeps the wheel hop and a 16.6 Hz mode instead of
+    # the body bounce.
     full = qcar.QuarterCar("macpherson", "compliance").linearize()
     data = qcar.load_layout("macpherson").component_data
-    for method in reduce.REDUCTIONS.values():
-        p = qcar.equivalent_parameters(method(full, 4).sys).parameters.as_dict()
-        assert all(abs(p[k] / data[k] - 1) < 0.3 for k in data)
+    p = qcar.equivalent_parameters(reduce.modal_truncation(full, 4).sys).parameters.as_dict()
+    assert all(abs(p[k] / data[k] - 1) < 0.3 for k in data)
+    lam = np.linalg.eigvals(reduce.balanced_truncation(full, 4).sys.A)
+    assert np.min(np.abs(lam)) / (2 * np.pi) > 5.0
+    lam6 = np.linalg.eigvals(reduce.balanced_truncation(full, 6).sys.A)
+    assert np.min(np.abs(lam6)) / (2 * np.pi) < 1.5  # the bounce returns at order 6
