@@ -15,6 +15,9 @@ parts:
     chapters:
       - file: book/06-experimental-route
       - file: book/07-macpherson
+  - caption: Exercises
+    chapters:
+      - file: book/08-exercises
   - caption: Appendix
     chapters:
       - file: book/appendix-layouts

@@ -18,8 +18,8 @@ This module is a leaf: it imports nothing from the rest of qcar.
 
 Examples
 --------
->>> from qcar import twomass
->>> c = twomass.coefficients(ks=37278.0, bs=3000.0, ms=404.0, mu=45.24, kt=186390.0)
+>>> from qcar import paper, twomass
+>>> c = twomass.coefficients(**paper.COMPONENT_DATA_DOUBLE_WISHBONE)
 >>> round(c["a0"] / c["b0"])  # eq. (17a): ks = a0 / b0
 37278
 >>> p = twomass.equivalent_parameters(c["a3"], c["a2"], c["a1"], c["a0"], c["b0"])
@@ -263,8 +263,9 @@ def coefficients(ks: float, bs: float, ms: float, mu: float, kt: float) -> dict[
 
     Examples
     --------
+    >>> from qcar import paper
     >>> from qcar.twomass import coefficients
-    >>> c = coefficients(ks=36537.0, bs=2167.8, ms=660.48, mu=132.82, kt=331790.0)
+    >>> c = coefficients(**paper.TABLE_4["Model I"])
     >>> f"{c['b0']:.4f}"
     '3.7822'
     """
@@ -315,8 +316,9 @@ def equivalent_parameters(
     --------
     Table 3, Model I, gives Table 4, Model I:
 
+    >>> from qcar import paper
     >>> from qcar.twomass import equivalent_parameters
-    >>> p = equivalent_parameters(a3=19.604, a2=2828.4, a1=8199.1, a0=1.3819e5, b0=3.7822)
+    >>> p = equivalent_parameters(**paper.TABLE_3["Model I"])
     >>> f"{p.ks:.0f} N/m, {p.ms:.2f} kg"
     '36537 N/m, 660.46 kg'
     """
@@ -363,8 +365,10 @@ def predicted_b2(a3: float, a1: float, b0: float) -> float:
 
     Examples
     --------
+    >>> from qcar import paper
     >>> from qcar.twomass import predicted_b2
-    >>> f"{predicted_b2(19.604, 8199.1, 3.7822):.4e}"
+    >>> c = paper.TABLE_3["Model I"]
+    >>> f"{predicted_b2(c['a3'], c['a1'], c['b0']):.4e}"
     '9.0432e-03'
     """
     _require_finite(dict(a3=a3, a1=a1, b0=b0), "predicted_b2")
