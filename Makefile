@@ -32,7 +32,7 @@ test: $(STAMP)
 
 ## lab: open the chapters in JupyterLab, with the same environment
 lab: $(STAMP)
-	$(BIN)/jupyter lab book
+	$(BIN)/jupyter lab book $(if $(filter 0,$(shell id -u)),--allow-root,)
 
 ## outputs: re-execute every chapter in place, storing deterministic outputs
 outputs: $(STAMP)
