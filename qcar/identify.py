@@ -34,8 +34,8 @@ import numpy as np
 import scipy.linalg
 import scipy.optimize
 
-__all__ = ["Measurement", "Fit", "arx", "output_error", "experiment", "continuous_from_zoh", "parameter_errors",
-           "noise_study"]
+__all__ = ["Measurement", "Fit", "arx", "output_error", "experiment", "continuous_from_zoh", "held_response",
+           "parameter_errors", "noise_study"]
 
 _COEFFICIENTS = ("a3", "a2", "a1", "a0", "b2", "b1", "b0")
 
@@ -138,8 +138,10 @@ def _quiet_filter_warnings():
         yield
 
 
-def _simulate_held(tfc, t, u) -> np.ndarray:
-    """Response at the sample times to an input held between samples (exact)."""
+def held_response(tfc, t, u) -> np.ndarray:
+    """Response of a continuous transfer function at the sample times ``t``
+    (equally spaced) to the input ``u`` held between samples: exact, by
+    zero-order-hold discretisation."""
     with _quiet_filter_warnings():
         sysd = control.c2d(control.ss(tfc), float(t[1] - t[0]), method="zoh")
     Ad, Bd, Cd, Dd = (np.asarray(m) for m in (sysd.A, sysd.B, sysd.C, sysd.D))
@@ -153,7 +155,7 @@ def _simulate_held(tfc, t, u) -> np.ndarray:
 
 
 def _fit_metrics(t, u, y, tfc) -> tuple[float, float]:
-    error = y - _simulate_held(tfc, t, u)
+    error = y - held_response(tfc, t, u)
     fit = 100.0 * (1.0 - np.linalg.norm(error) / np.linalg.norm(y - y.mean()))
     return float(fit), float(np.sqrt(np.mean(error**2)))
 
@@ -236,7 +238,7 @@ def output_error(t, u, y, start=None) -> Fit:
 
     def simulate(x):
         c = dict(zip(_COEFFICIENTS, x * scale))
-        return _simulate_held(control.tf([c["b2"], c["b1"], c["b0"]], [1.0, c["a3"], c["a2"], c["a1"], c["a0"]]), t, u)
+        return held_response(control.tf([c["b2"], c["b1"], c["b0"]], [1.0, c["a3"], c["a2"], c["a1"], c["a0"]]), t, u)
 
     big = 1e3 * np.max(np.abs(y))
 
@@ -306,7 +308,7 @@ def experiment(car, kind: str = "step", duration: float = 3.0, rate: float = 200
     if linear:
         from qcar.equivalent import deflection_system
 
-        y_clean = _simulate_held(control.ss2tf(deflection_system(car.linearize())), t, u)
+        y_clean = held_response(control.ss2tf(deflection_system(car.linearize())), t, u)
     else:
         switches = t[1:][np.diff(u) != 0]
         sim = car.simulate(t, u=held, breaks=switches)

@@ -37,7 +37,6 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from functools import cached_property
 
 import numpy as np
 import scipy.linalg
@@ -798,10 +797,6 @@ class QuarterCar:
                 symbols = [c.symbol for c in self.coordinates if c.body == body]
                 rows.append((number, title, ", ".join(symbols) if symbols else "(welded)"))
         return rows
-
-    @cached_property
-    def tyre_stiffness(self) -> float:
-        return self.layout.tyre.stiffness
 
 
 def _signal(value, t: np.ndarray, name: str):

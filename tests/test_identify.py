@@ -20,7 +20,7 @@ def known():
 
 
 def held_response(tf, t, u):
-    return identify._simulate_held(tf, t, u)
+    return identify.held_response(tf, t, u)
 
 
 @pytest.mark.parametrize("kind", ["step", "prbs", "chirp"])
