@@ -39,7 +39,7 @@ def main():
             q = car.equilibrium().q
             v = np.zeros(car.n)
             dynamics = best_of(lambda: car.accelerations(q, v, 10.0, 0.001), repeat=50)
-            linearise = best_of(lambda: car.matrices(), repeat=5)
+            linearise = best_of(lambda: car._linear_matrices(), repeat=5)  # uncached
             if variant == "kinematic":
                 t = np.linspace(0.0, 3.0, 301)
                 simulation = f"{best_of(lambda: car.simulate(t, w=0.025), repeat=1):13.2f}s"

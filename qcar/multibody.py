@@ -149,6 +149,7 @@ class QuarterCar:
         self.bushing_scale = float(bushing_scale)
         self._build()
         self._equilibrium = None
+        self._matrices = None
 
     # --- building ------------------------------------------------------------
 
@@ -563,7 +564,13 @@ class QuarterCar:
                           states=m.state_names, name=name or f"{self.layout.template} ({self.variant})")
 
     def matrices(self) -> "LinearMatrices":
-        """The reduced second-order matrices and the state-space form of :meth:`linearize`."""
+        """The reduced second-order matrices and the state-space form of
+        :meth:`linearize` (computed once: they depend only on the equilibrium)."""
+        if self._matrices is None:
+            self._matrices = self._linear_matrices()
+        return self._matrices
+
+    def _linear_matrices(self) -> "LinearMatrices":
         eq = self.equilibrium()
         q = eq.q
         S, independent = self._null_space(q)

@@ -4,7 +4,6 @@ and the shipped layouts are untouched afterwards."""
 import hashlib
 from importlib import resources
 
-import numpy as np
 import pytest
 from scipy.optimize import minimize_scalar
 
