@@ -26,6 +26,12 @@ multibody
     Multibody quarter cars in DART: equilibrium and exact linearisation.
 study
     Sensitivities, Monte Carlo tolerance studies and grids on any executor.
+control
+    Active-suspension laws, closed loops, ISO 8608 roads and ride metrics.
+nonlinear
+    The same laws on the nonlinear multibody car.
+active
+    The chapter's experiment: design models, tuning, stability.
 plots
     The figure vocabulary of the book.
 """

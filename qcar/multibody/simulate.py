@@ -16,8 +16,9 @@ class Simulation:
     """A nonlinear response: times ``t`` (s); body and wheel-centre vertical
     displacement ``z1``, ``z4`` (m) and velocity ``z1dot``, ``z4dot`` (m/s)
     from equilibrium; DART positions ``q`` at each time; the largest
-    loop-closure residual met (m); the number of dynamics evaluations; and
-    the DART velocities ``v`` at each time."""
+    loop-closure residual met (m); the number of dynamics evaluations; the
+    DART velocities ``v``, the actuator force ``u`` (N, with any feedback)
+    and the body's vertical acceleration ``z1ddot`` (m/s²) at each time."""
 
     t: np.ndarray
     z1: np.ndarray
@@ -28,6 +29,8 @@ class Simulation:
     closure_residual: float
     evaluations: int
     v: np.ndarray | None = None  # DART velocities at each time
+    u: np.ndarray | None = None  # actuator force at each time (N)
+    z1ddot: np.ndarray | None = None  # body vertical acceleration at each time (m/s^2)
 
 
 
@@ -86,7 +89,7 @@ class Dynamics:
         solution = np.linalg.solve(kkt, np.concatenate([F, -bias]))
         return solution[:self.n], solution[self.n:]
 
-    def _partitioned_rhs(self, independent, u_of, w_of, in_positions=False):
+    def _partitioned_rhs(self, independent, u_of, w_of, in_positions=False, feedback=None):
         """The ODE in the independent coordinates: ``y = (q[I], v[I])``.
 
         ``in_positions=False`` (revolute and prismatic independent
@@ -137,7 +140,10 @@ class Dynamics:
             self._set(q)
             S, J = basis()
             v = S @ y[d:]
-            F = self._generalized_forces(q, v, u_of(t), w_of(t))
+            force = u_of(t)
+            if feedback is not None:
+                force = force + float(feedback(t, self._outputs(q, v)))
+            F = self._generalized_forces(q, v, force, w_of(t))
             M = np.asarray(self._skel.getMassMatrix())
             sigma = np.zeros(self.n)
             if D.size:
@@ -147,6 +153,43 @@ class Dynamics:
             return np.concatenate([rates, a])
 
         return rhs, pose, basis
+
+    def _outputs(self, q, v) -> np.ndarray:
+        """``(z1, z1dot, z4, z4dot)`` (m, m/s) from equilibrium at DART
+        positions ``q`` and velocities ``v``, with the skeleton already at
+        ``q``: the body's vertical coordinate and the wheel centre's height."""
+        eq = self.equilibrium()
+        if getattr(self, "_output_datum", None) is None or self._output_datum[0] is not eq:
+            self._set(eq.q)
+            wheel0 = float(self._world_point(self.layout.tyre.body, self._wheel_center)[2])
+            self._output_datum = (eq, float(eq.q[self._chassis_dof]), wheel0)
+            self._set(q)
+        _, chassis0, wheel0 = self._output_datum
+        Jw = np.asarray(self._skel.getLinearJacobian(self._tyre_node, self._wheel_center))[2]
+        return np.array([q[self._chassis_dof] - chassis0, v[self._chassis_dof],
+                         self._world_point(self.layout.tyre.body, self._wheel_center)[2] - wheel0, Jw @ v])
+
+    def _feedback_jacobian(self, independent, feedback) -> np.ndarray:
+        """The closed-loop term of the ``in_positions`` ODE's Jacobian at
+        equilibrium: ``d(vdot[I])/d(q[I], v[I])`` through ``u = feedback(0, y)``,
+        with ``df/dy`` by central differences of the law (exact for a linear
+        law) and ``dy/dx`` from the linearisation's outputs."""
+        m = self.matrices()
+        q = self.equilibrium().q
+        d = len(independent)
+        P = (self._position_rates(q) @ m.S)[list(independent)]
+        rate, coord = np.arange(0, 2 * d, 2), np.arange(1, 2 * d, 2)
+        c1, c4 = m.C_out[0, coord], m.C_out[2, coord]  # z1 and z4 per unit of the independent coordinates
+        step = 1e-6
+        dfdy = np.array([(float(feedback(0.0, step * e)) - float(feedback(0.0, -step * e))) / (2 * step)
+                         for e in np.eye(4)])
+        du_dq = (dfdy[0] * c1 + dfdy[2] * c4) @ np.linalg.inv(P)
+        du_dv = dfdy[1] * c1 + dfdy[3] * c4
+        da_du = np.linalg.solve(m.M, m.b_u)
+        jac = np.zeros((2 * d, 2 * d))
+        jac[d:, :d] = np.outer(da_du, du_dq)
+        jac[d:, d:] = np.outer(da_du, du_dv)
+        return jac
 
     def wheel_kick(self, speed: float) -> np.ndarray:
         """DART velocities at equilibrium after a vertical impulse at the
@@ -174,7 +217,7 @@ class Dynamics:
         return jac
 
     def simulate(self, t, u=0.0, w=0.0, rtol: float | None = None, atol: float | None = None, breaks=(), *,
-                 method: str | None = None, v0=None) -> "Simulation":
+                 method: str | None = None, v0=None, feedback=None, max_step: float = math.inf) -> "Simulation":
         """Nonlinear response from static equilibrium.
 
         The equations of motion are integrated in the independent
@@ -219,6 +262,16 @@ class Dynamics:
         v0 : array_like, optional
             Initial DART velocities (default zero); they must satisfy the
             loop closures, ``closure_jacobian(q) @ v0 = 0``.
+        feedback : callable, optional
+            A control law ``feedback(t, y)`` (N), added to ``u``, of the
+            measured ``y = (z1, z1dot, z4, z4dot)`` (m, m/s from
+            equilibrium, the outputs of :meth:`linearize`) at every
+            evaluation: the closed loop of the nonlinear car. For Radau its
+            linearisation at rest is added to the integrator's Jacobian.
+        max_step : float
+            Largest integration step (s): an input with features shorter
+            than the steps the response allows (a short bump given as a
+            function) needs it, or the integrator may step over them.
 
         Returns
         -------
@@ -231,6 +284,15 @@ class Dynamics:
         >>> sim = car.simulate(np.linspace(0, 3, 301), w=0.001)
         >>> round(float(sim.z1[-1]) * 1000, 3)  # mm: the whole car rises with the road
         1.0
+
+        A closed loop: a skyhook damper of 2000 N s/m on the body's velocity
+        brings the body to rest sooner after a 10 mm road step.
+
+        >>> t = np.linspace(0, 1.5, 151)
+        >>> open_, closed = (car.simulate(t, w=0.01, feedback=law)
+        ...                  for law in (None, lambda t, y: -2000.0 * y[1]))
+        >>> bool(np.max(np.abs(closed.z1dot[-50:])) < np.max(np.abs(open_.z1dot[-50:])))
+        True
         """
         from scipy.integrate import solve_ivp
 
@@ -238,6 +300,9 @@ class Dynamics:
         if t.ndim != 1 or t.size < 2 or t[0] != 0.0 or np.any(np.diff(t) <= 0):
             raise ValueError("t must be increasing output times starting at 0")
         u_of, w_of = _signal(u, t, "u"), _signal(w, t, "w")
+        if feedback is not None and not callable(feedback):
+            raise ValueError("feedback must be a function feedback(t, y) of the time (s) and the outputs "
+                             "y = (z1, z1dot, z4, z4dot)")
         eq = self.equilibrium()
         _, independent = self._null_space(eq.q)
         in_positions = any(self._joint_types[self.coordinates[i].joint] in ("spherical", "free")
@@ -246,7 +311,9 @@ class Dynamics:
         rtol = (1e-6 if in_positions else 1e-8) if rtol is None else rtol
         atol = (1e-9 if in_positions else 1e-11) if atol is None else atol
         d = len(independent)
-        options = {}
+        if not max_step > 0:
+            raise ValueError(f"max_step must be positive, got {max_step!r}")
+        options = {"max_step": max_step}
         if in_positions:
             # Velocity errors are weighed against position errors through the
             # fastest mode: rounding in the closed loops (~1e-16 m) already moves
@@ -255,7 +322,9 @@ class Dynamics:
             atol = np.concatenate([np.full(d, atol), np.full(d, atol * fastest)])
             if method in ("Radau", "BDF"):
                 options["jac"] = self._stiff_jacobian(independent)
-        rhs, pose, basis = self._partitioned_rhs(independent, u_of, w_of, in_positions)
+                if feedback is not None:
+                    options["jac"] = options["jac"] + self._feedback_jacobian(independent, feedback)
+        rhs, pose, basis = self._partitioned_rhs(independent, u_of, w_of, in_positions, feedback)
         y0 = np.concatenate([eq.q[list(independent)], np.zeros(d)])
         if v0 is not None:
             v0 = np.asarray(v0, dtype=float)
@@ -279,25 +348,24 @@ class Dynamics:
             evaluations += int(sol.nfev)
             y0 = sol.sol(stop)
         sol_y = np.hstack(states)
-        z1, z4, z1dot, z4dot, residual = [], [], [], [], 0.0
-        self._set(eq.q)
-        wheel0 = self._world_point(self.layout.tyre.body, self._wheel_center)[2]
-        chassis0 = eq.q[self._chassis_dof]
-        positions, velocities = [], []
-        for y in sol_y.T:
+        outputs, positions, velocities, forces, accelerations, residual = [], [], [], [], [], 0.0
+        chassis = list(independent).index(self._chassis_dof)  # chosen first by _independent
+        for time, y in zip(t, sol_y.T):
+            accelerations.append(rhs(time, y)[d + chassis])
             q = pose(y[:d])
             self._set(q)
             S, _ = basis()
             v = S @ y[d:]
             r = self._closure_residual()
             residual = max(residual, float(np.max(np.abs(r))) if r.size else 0.0)
-            Jw = np.asarray(self._skel.getLinearJacobian(self._tyre_node, self._wheel_center))[2]
-            z1.append(q[self._chassis_dof] - chassis0)
-            z1dot.append(v[self._chassis_dof])
-            z4.append(self._world_point(self.layout.tyre.body, self._wheel_center)[2] - wheel0)
-            z4dot.append(Jw @ v)
+            outputs.append(self._outputs(q, v))
+            force = u_of(time)
+            if feedback is not None:
+                force = force + float(feedback(time, outputs[-1]))
+            forces.append(force)
             positions.append(q.copy())
             velocities.append(v)
-        return Simulation(t=t, z1=np.array(z1), z1dot=np.array(z1dot), z4=np.array(z4), z4dot=np.array(z4dot),
-                          q=np.array(positions), closure_residual=residual, evaluations=evaluations,
-                          v=np.array(velocities))
+        z1, z1dot, z4, z4dot = np.array(outputs).T
+        return Simulation(t=t, z1=z1, z1dot=z1dot, z4=z4, z4dot=z4dot, q=np.array(positions),
+                          closure_residual=residual, evaluations=evaluations, v=np.array(velocities),
+                          u=np.array(forces, dtype=float), z1ddot=np.array(accelerations))
