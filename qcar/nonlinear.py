@@ -220,3 +220,54 @@ def compare(layout: str, laws: dict, roads: dict, variant: str = "compliance", e
     real = qc.Plant.quarter_car(_car(layout, variant))
     return {(r, l): (linear_response(real, laws[l], roads[r], every=every), run)
             for (r, l), run in zip(jobs, runs)}
+
+
+# --- tables --------------------------------------------------------------------------
+
+_COLUMNS = {"weighted_acceleration": "Wk acc.", "deflection": "defl.", "tyre_load": "tyre", "force": "force"}
+
+
+def _difference(ours: float, reference: float) -> str:
+    return "-" if reference == 0 else f"{round(100 * (ours / reference - 1), 1) + 0.0:+.1f} %"  # no "-0.0"
+
+
+def difference_table(results: dict, segment: str, bump: str):
+    """The nonlinear car against its linearisation, law by law: the RMS
+    metrics on the road ``segment`` and the largest body acceleration on
+    the ``bump`` (labels of :func:`compare`'s roads), as differences."""
+    from qcar.tables import Table
+
+    laws = [law for road, law in results if road == segment]
+    rows = []
+    for law in laws:
+        linear, ours = (ride_metrics(r) for r in results[(segment, law)])
+        peaks = [float(np.max(np.abs(r.signals["acceleration"]))) for r in results[(bump, law)]]
+        rows.append((law, *(_difference(ours[k], linear[k]) for k in _COLUMNS), _difference(peaks[1], peaks[0])))
+    return Table(["law", *_COLUMNS.values(), "bump peak"], rows,
+                 title="Nonlinear car / its linearisation - 1")
+
+
+def prediction_table(models: dict, designs: dict, results: dict, segment: str, road: qc.Road):
+    """Each design model's prediction on the road ``segment`` (``road``,
+    from rest) against what its law achieves on the nonlinear car:
+    ``models`` and ``designs`` map a design model's name to its
+    :class:`~qcar.control.Plant` and its law, labelled ``"LQR, <name>"``
+    in ``results``."""
+    from qcar.tables import Table
+
+    rows = []
+    for name, plant in models.items():
+        predicted = ride_metrics(linear_response(plant, designs[name], road, every=_every(results, segment, road)))
+        achieved = ride_metrics(results[(segment, f"LQR, {name}")][1])
+        rows.append((name, f"{predicted['weighted_acceleration']:.3f}", f"{achieved['weighted_acceleration']:.3f}",
+                     *(_difference(achieved[k], predicted[k]) for k in ("weighted_acceleration", "deflection",
+                                                                         "tyre_load"))))
+    return Table(["design model", "predicted", "achieved", "Wk acc.", "defl.", "tyre"], rows,
+                 title="Wk acc. (m/s^2): design model, nonlinear car, difference")
+
+
+
+def _every(results: dict, segment: str, road: qc.Road) -> int:
+    """The decimation of ``results``' responses on ``road`` (the same for every run)."""
+    t = next(pair[0].t for (label, _), pair in results.items() if label == segment)
+    return int(round((t[1] - t[0]) / (road.t[1] - road.t[0])))
