@@ -700,7 +700,10 @@ def _validate(data: dict, path: str, check_component_data: bool = True) -> Layou
         _check_geometry(c, hardpoints, bodies, joints, strut, tyre, bushings)
 
     cd = c.table(data["component_data"], "component_data", ("ks", "bs", "ms", "mu", "kt"))
-    component = {k: c.number(cd[k], f"component_data.{k}", positive=True) for k in ("ks", "bs", "ms", "mu", "kt")}
+    # An edit's component data are derived from the edited layout below; the stated ones need only be
+    # numbers then (a removed damper has bs = 0).
+    component = {k: c.number(cd[k], f"component_data.{k}", positive=check_component_data)
+                 for k in ("ks", "bs", "ms", "mu", "kt")}
     layout = Layout(
         path=path, template=template, name=name, sources=sources, frame=pose,
         hardpoints=MappingProxyType(hardpoints), bodies=MappingProxyType(bodies),

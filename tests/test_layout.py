@@ -168,3 +168,12 @@ def test_a_zero_principal_moment_is_refused(tmp_path, rotated):
     tensor = R @ np.diag([0.0, 0.006, 0.006]) @ R.T
     with pytest.raises(LayoutError, match=r"bodies\.upper_arm\.inertia: principal moments .* must all be positive"):
         load_layout(with_inertia(tmp_path, "upper_arm", tensor))
+
+
+def test_edits_chain_after_removing_the_damper():
+    # Reference: the edited values themselves; a layout without a damper (bs = 0 in
+    # its derived component data) must take further edits.
+    layout = qcar.load_layout("double_wishbone").with_value("strut.damping", 0.0)
+    again = layout.with_value("strut.spring_stiffness", 30000.0)
+    assert again.strut.damping == 0.0 and again.strut.spring_stiffness == 30000.0
+    assert again.component_data["bs"] == 0.0
