@@ -9,6 +9,7 @@ The configuration is ``_config.yml`` with execution switched off; nothing
 else differs from ``make book``'s build.
 """
 
+import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -32,6 +33,8 @@ def stored_config(output: Path) -> Path:
 
 
 def main(output: Path) -> int:
+    # a fresh build: images and pages of removed figures and chapters must not linger
+    shutil.rmtree(output / "_build", ignore_errors=True)
     config = stored_config(output)
     command = [str(Path(sys.executable).parent / "jupyter-book"), "build", str(ROOT),
                "--config", str(config), "--path-output", str(output),
