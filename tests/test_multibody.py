@@ -209,6 +209,41 @@ def test_forces_are_the_gradient_of_the_potential(name):
     assert_allclose(-gradient, forces, rtol=0, atol=1e-8 * np.max(np.abs(forces)))
 
 
+def bushing_forces_one_by_one(car, v):
+    """The bushings' generalised forces computed bushing by bushing with DART's
+    own point Jacobians (the formulas of QuarterCar's docstrings, written out
+    independently of its stacked implementation)."""
+    from qcar.multibody.build import _log_so3, _so3_jr_inverse
+
+    skel, total = car.skeleton, np.zeros(car.n)
+    for b in car._bushings:
+        na, nb = car._nodes[b["parent"]], car._nodes[b["child"]]
+        Ta, Tb = na.getWorldTransform(), nb.getWorldTransform()
+        Ra, ta, Rb = Ta.rotation(), Ta.translation(), Tb.rotation()
+        Rw = Ra @ b["R"]
+        xa, xb = Ra @ b["point"] + ta, Rb @ b["point"] + Tb.translation()
+        delta, theta = Rw.T @ (xb - xa), _log_so3(Rw.T @ Rb @ b["R"])
+        Jrel = skel.getWorldJacobian(nb, b["point"]) - skel.getWorldJacobian(na, Ra.T @ (xb - ta))
+        rel = Jrel @ v
+        force = Rw @ (-b["kt"] * delta - b["ct"] * (Rw.T @ rel[3:]))
+        torque = Rw @ (-_so3_jr_inverse(-theta).T @ (b["kr"] * theta) - b["cr"] * (Rw.T @ rel[:3]))
+        total += Jrel.T @ np.concatenate([torque, force])
+    return total
+
+
+@pytest.mark.parametrize("name", ["double_wishbone", "macpherson"])
+def test_stacked_bushing_forces_match_dart_point_jacobians(name):
+    # Reference: an independent computation, bushing by bushing with DART's point
+    # Jacobians, off the design pose and moving (damping included); to rounding.
+    car = qcar.QuarterCar(name, "compliance")
+    rng = np.random.default_rng(6)
+    q = car._retract(car.equilibrium().q, 0.02 * rng.standard_normal(car.n))
+    v = rng.standard_normal(car.n)
+    car._set(q, v)
+    expected = bushing_forces_one_by_one(car, v)
+    assert_allclose(car._bushing_forces(v), expected, rtol=0, atol=1e-12 * np.max(np.abs(expected)))
+
+
 def test_compliance_at_rest_stays_at_equilibrium(compliant):
     # Reference: static equilibrium: nothing moves (drift <= 1e-9 m over 3 s).
     sim = compliant.simulate(np.linspace(0.0, 3.0, 31))

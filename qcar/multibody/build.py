@@ -107,6 +107,40 @@ def _log_so3(R: np.ndarray) -> np.ndarray:
     return angle / (2.0 * sin) * w
 
 
+#: The Levi-Civita symbol: ``cross(a, b)_i = eps_ijk a_j b_k`` (np.cross is
+#: slow on stacks of a few vectors).
+_EPS = np.zeros((3, 3, 3))
+_EPS[0, 1, 2] = _EPS[1, 2, 0] = _EPS[2, 0, 1] = 1.0
+_EPS[0, 2, 1] = _EPS[2, 1, 0] = _EPS[1, 0, 2] = -1.0
+
+
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Row-wise cross products of two stacks ``(k, 3)``."""
+    return np.einsum("ijk,nj,nk->ni", _EPS, a, b)
+
+
+def _log_so3_stack(R: np.ndarray) -> np.ndarray:
+    """:func:`_log_so3` of a stack of rotation matrices ``(k, 3, 3)``."""
+    w = np.einsum("ijk,nkj->ni", _EPS, R)  # R21 - R12, R02 - R20, R10 - R01
+    sin = 0.5 * np.sqrt(np.einsum("ki,ki->k", w, w))
+    cos = 0.5 * (np.einsum("kii->k", R) - 1.0)
+    small = sin < 1e-12
+    factor = np.where(small, 0.5, np.arctan2(sin, cos) / (2.0 * np.where(small, 1.0, sin)))
+    return factor[:, None] * w
+
+
+def _jl_inverse_transpose_times(r: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """``Jr(-r)^-T y`` (= ``Jl(r)^-T y``, :func:`_so3_jr_inverse`) for stacks
+    ``(k, 3)`` of rotation vectors ``r`` and vectors ``y``:
+    ``y + r x y / 2 + c r x (r x y)``."""
+    angle = np.sqrt(np.einsum("ki,ki->k", r, r))
+    small = angle < 1e-6
+    a = np.where(small, 1.0, angle)
+    c = np.where(small, 1.0 / 12.0, 1.0 / a**2 - (1.0 + np.cos(a)) / (2.0 * a * np.sin(a)))
+    ry = _cross(r, y)
+    return y + 0.5 * ry + c[:, None] * _cross(r, ry)
+
+
 class Builder:
     """Skeleton, coordinates, state access and force elements of a :class:`QuarterCar`."""
 
@@ -205,6 +239,7 @@ class Builder:
         self._tyre_node = self._nodes[layout.tyre.body]
         self.n = skel.getNumDofs()
         self.q_design = np.zeros(self.n)
+        self._prepare_bushings()
         self._check_mobility()
 
     def _dof_index(self, joint_name: str, i: int) -> int:
@@ -376,8 +411,8 @@ class Builder:
         Jc = skel.getLinearJacobian(self._tyre_node, self._contact)
         z_contact = self._world_point(layout.tyre.body, self._contact)[2]
         tau += Jc[2] * (ft0 + layout.tyre.stiffness * (w - (z_contact - self._contact[2])))
-        for b in self._bushings:
-            tau += self._bushing_force(b, v)
+        if self._bushings:
+            tau += self._bushing_forces(v)
         return tau
 
     def energy(self, q, v, w: float = 0.0) -> tuple[float, float]:
@@ -403,39 +438,73 @@ class Builder:
         potential += -eq.tyre_preload * dz + 0.5 * layout.tyre.stiffness * (dz - w) ** 2
         for node in self._nodes.values():
             potential += node.getMass() * GRAVITY * float(np.asarray(node.getCOM())[2])
-        for b in self._bushings:
-            delta, theta, _, _ = self._bushing_deflection(b)
-            potential += 0.5 * float(delta @ (b["kt"] * delta) + theta @ (b["kr"] * theta))
+        if self._bushings:
+            st = self._bushing_stack
+            delta, theta, _, _, _ = self._bushing_state()
+            potential += 0.5 * float(np.sum(delta * st["kt"] * delta) + np.sum(theta * st["kr"] * theta))
         return kinetic, potential
 
-    def _bushing_deflection(self, b):
-        """Translation ``delta`` (m) and rotation vector ``theta`` (rad) of a
-        bushing in its own frame, that frame in world axes, and the child's
-        bushing point in the parent's body frame."""
-        Ta, Tb = self._nodes[b["parent"]].getWorldTransform(), self._nodes[b["child"]].getWorldTransform()
-        Ra, ta, Rb = Ta.rotation(), Ta.translation(), Tb.rotation()
-        Rw = Ra @ b["R"]  # bushing frame, carried by the parent
-        xa = Ra @ b["point"] + ta
-        xb = Rb @ b["point"] + Tb.translation()
-        return Rw.T @ (xb - xa), _log_so3(Rw.T @ Rb @ b["R"]), Rw, Ra.T @ (xb - ta)
+    def _prepare_bushings(self) -> None:
+        """Stack the bushings' data for :meth:`_bushing_state` (one array per
+        quantity, one row per bushing) and list the bodies they join."""
+        names: list[str] = []
+        for b in self._bushings:
+            names += [n for n in (b["parent"], b["child"]) if n not in names]
+        self._bushing_nodes = [self._nodes[n] for n in names]
+        self._bushing_stack = {
+            "parent": np.array([names.index(b["parent"]) for b in self._bushings], dtype=int),
+            "child": np.array([names.index(b["child"]) for b in self._bushings], dtype=int),
+            **{key: np.array([b[key] for b in self._bushings], dtype=float).reshape((-1, 3, 3) if key == "R" else (-1, 3))
+               for key in ("point", "R", "kt", "kr", "ct", "cr")},
+        }
 
-    def _bushing_force(self, b, v) -> np.ndarray:
-        """The bushing's generalised force, the exact gradient of its
-        potential (:meth:`energy`) plus its damping.
+    def _bushing_state(self):
+        """Every bushing's translation ``delta`` (m) and rotation vector
+        ``theta`` (rad) in its own frame, that frame ``Rw`` in world axes
+        (carried by the parent) and the child's bushing point ``xb`` in world
+        coordinates, stacked one row per bushing; and the world transforms
+        ``(R, t)`` of the bodies in ``self._bushing_nodes``."""
+        st = self._bushing_stack
+        T = np.array([node.getTransform().matrix() for node in self._bushing_nodes])
+        R, t = T[:, :3, :3], T[:, :3, 3]
+        Ra, Rb = R[st["parent"]], R[st["child"]]
+        Rw = Ra @ st["R"]
+        xa = np.einsum("kij,kj->ki", Ra, st["point"]) + t[st["parent"]]
+        xb = np.einsum("kij,kj->ki", Rb, st["point"]) + t[st["child"]]
+        delta = np.einsum("kji,kj->ki", Rw, xb - xa)
+        theta = _log_so3_stack(np.swapaxes(Rw, 1, 2) @ Rb @ st["R"])
+        return delta, theta, Rw, xb, (R, t)
 
-        The force acts on the child at its point ``xb`` and on the parent at
-        the parent-fixed point coinciding with ``xb``; the elastic torque is
-        ``-Jl(theta)^-T Kr theta`` (``Jl`` the left Jacobian of SO(3)), which
-        equals the usual ``-Kr theta`` to first order. Both make the bushing
-        conservative, so that the undamped model keeps its energy.
-        """
+    def _bushing_forces(self, v) -> np.ndarray:
+        """The bushings' generalised force, the exact gradient of their
+        potential (:meth:`energy`) plus their damping.
+
+        Each bushing's force acts on the child at its point ``xb`` and on the
+        parent at the parent-fixed point coinciding with ``xb``; the elastic
+        torque is ``-Jl(theta)^-T Kr theta`` (``Jl`` the left Jacobian of
+        SO(3)), which equals the usual ``-Kr theta`` to first order. Both make
+        the bushings conservative, so that the undamped model keeps its
+        energy. The wrenches are summed per body at its origin and mapped by
+        one world Jacobian per body (a point's Jacobian is the origin's
+        shifted by the point: ``J_lin - [r]x J_ang``)."""
         skel = self._skel
-        na, nb = self._nodes[b["parent"]], self._nodes[b["child"]]
-        delta, theta, Rw, at_b = self._bushing_deflection(b)  # at_b: xb in the parent's body frame
-        Ja, Jb = skel.getWorldJacobian(na, at_b), skel.getWorldJacobian(nb, b["point"])
-        rel = (Jb - Ja) @ v
-        omega, vel = Rw.T @ rel[:3], Rw.T @ rel[3:]
-        force = Rw @ (-b["kt"] * delta - b["ct"] * vel)
-        torque = Rw @ (-_so3_jr_inverse(-theta).T @ (b["kr"] * theta) - b["cr"] * omega)
-        wrench = np.concatenate([torque, force])
-        return (Jb - Ja).T @ wrench
+        st = self._bushing_stack
+        parent, child = st["parent"], st["child"]
+        delta, theta, Rw, xb, (_, t) = self._bushing_state()
+        J = np.array([skel.getWorldJacobian(node) for node in self._bushing_nodes])  # (bodies, 6, n)
+        ra, rb = xb - t[parent], xb - t[child]  # xb from each body's origin
+        f_local = -st["kt"] * delta
+        m_local = -_jl_inverse_transpose_times(theta, st["kr"] * theta)
+        if np.any(v):
+            twist = J @ v  # (bodies, 6): angular velocity, velocity of the origin
+            wa, wb = twist[parent, :3], twist[child, :3]
+            omega = wb - wa
+            vel = twist[child, 3:] + _cross(wb, rb) - twist[parent, 3:] - _cross(wa, ra)
+            f_local = f_local - st["ct"] * np.einsum("kji,kj->ki", Rw, vel)
+            m_local = m_local - st["cr"] * np.einsum("kji,kj->ki", Rw, omega)
+        force = np.einsum("kij,kj->ki", Rw, f_local)
+        torque = np.einsum("kij,kj->ki", Rw, m_local)
+        W = np.zeros((len(self._bushing_nodes), 6))
+        np.add.at(W, child, np.hstack([torque + _cross(rb, force), force]))
+        np.subtract.at(W, parent, np.hstack([torque + _cross(ra, force), force]))
+        return np.einsum("bin,bi->n", J, W)
