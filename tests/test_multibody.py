@@ -244,6 +244,25 @@ def test_stacked_bushing_forces_match_dart_point_jacobians(name):
     assert_allclose(car._bushing_forces(v), expected, rtol=0, atol=1e-12 * np.max(np.abs(expected)))
 
 
+@pytest.mark.parametrize("name, variant", [("double_wishbone", "compliance"), ("macpherson", "compliance"),
+                                           ("double_wishbone", "kinematic")])
+def test_damping_and_input_matrices_match_central_differences(name, variant):
+    # Reference: central differences of the generalised forces in the velocities and in
+    # u and w (an independent computation); the forces are linear in v at rest, u and w.
+    car = qcar.QuarterCar(name, variant)
+    m = car.matrices()
+    q, S, zeros = car.equilibrium().q, m.S, np.zeros(car.n)
+    h = 1e-3  # m/s: the forces are linear in v, so any step gives the same difference
+    C = S.T @ np.column_stack([-(car._generalized_forces(q, h * s) - car._generalized_forces(q, -h * s)) / (2 * h)
+                               for s in S.T])
+    F0 = car._generalized_forces(q, zeros)
+    b_u = S.T @ (car._generalized_forces(q, zeros, u=1.0) - F0)
+    b_w = S.T @ (car._generalized_forces(q, zeros, w=1e-3) - F0) / 1e-3
+    assert_allclose(m.C, C, rtol=0, atol=1e-9 * np.max(np.abs(C)))
+    assert_allclose(m.b_u, b_u, rtol=0, atol=1e-9 * np.max(np.abs(b_u)))
+    assert_allclose(m.b_w, b_w, rtol=0, atol=1e-9 * np.max(np.abs(b_w)))
+
+
 def test_compliance_at_rest_stays_at_equilibrium(compliant):
     # Reference: static equilibrium: nothing moves (drift <= 1e-9 m over 3 s).
     sim = compliant.simulate(np.linspace(0.0, 3.0, 31))

@@ -475,6 +475,32 @@ class Builder:
         theta = _log_so3_stack(np.swapaxes(Rw, 1, 2) @ Rb @ st["R"])
         return delta, theta, Rw, xb, (R, t)
 
+    def _damping_matrix(self, q) -> np.ndarray:
+        """``D = -d tau / d v`` (N s/m, N m s/rad) at positions ``q``: the
+        strut damper and the bushings' dampers, which are linear in the
+        velocities (the Coriolis forces are quadratic and add nothing at rest).
+        Each bushing adds ``Jrel^T blockdiag(Rw Cr Rw^T, Rw Ct Rw^T) Jrel``,
+        ``Jrel`` the relative point Jacobian of :meth:`_bushing_forces`."""
+        skel = self._skel
+        self._set(q)
+        D = np.zeros((self.n, self.n))
+        D[self._slide, self._slide] = self.layout.strut.damping
+        if not self._bushings:
+            return D
+        st = self._bushing_stack
+        parent, child = st["parent"], st["child"]
+        _, _, Rw, xb, (_, t) = self._bushing_state()
+        J = np.array([skel.getWorldJacobian(node) for node in self._bushing_nodes])
+        ra, rb = xb - t[parent], xb - t[child]
+        Ja, Jb = J[parent], J[child]  # (bushings, 6, n)
+        angular = Jb[:, :3] - Ja[:, :3]
+        linear = (Jb[:, 3:] - np.einsum("ijk,bj,bkn->bin", _EPS, rb, Jb[:, :3])
+                  - Ja[:, 3:] + np.einsum("ijk,bj,bkn->bin", _EPS, ra, Ja[:, :3]))
+        for Jrel, c in ((angular, st["cr"]), (linear, st["ct"])):
+            local = np.einsum("bji,bjn->bin", Rw, Jrel)  # the bushing frame's axes
+            D += np.einsum("bin,bi,bim->nm", local, c, local)
+        return D
+
     def _bushing_forces(self, v) -> np.ndarray:
         """The bushings' generalised force, the exact gradient of their
         potential (:meth:`energy`) plus their damping.

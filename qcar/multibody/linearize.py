@@ -100,23 +100,20 @@ class Linearization:
         return self._matrices
 
     def _linear_matrices(self) -> "LinearMatrices":
-        step = _fd_step()
         eq = self.equilibrium()
         q = eq.q
         S, independent = self._null_space(q)
-        zeros = np.zeros(self.n)
-        F0 = self._generalized_forces(q, zeros)
+        F0 = self._generalized_forces(q, np.zeros(self.n))
         K = self._reduced_stiffness(q, S, F0)
         self._set(q)
         M = S.T @ np.asarray(self._skel.getMassMatrix()) @ S
-        C_cols = []
-        for i in range(S.shape[1]):
-            dv = step * S[:, i]
-            C_cols.append(-(self._generalized_forces(q, dv) - self._generalized_forces(q, -dv)) / (2 * step))
-        C = S.T @ np.column_stack(C_cols)
-        b_u = S.T @ (self._generalized_forces(q, zeros, u=1.0) - F0)
-        b_w = S.T @ (self._generalized_forces(q, zeros, w=1.0) - F0)
+        # The damping and the inputs enter linearly: their matrices are exact
+        # (tests/test_multibody.py checks them against central differences).
+        C = S.T @ self._damping_matrix(q) @ S
+        b_u = S[self._slide].copy()  # the actuator acts along the strut's slide
         self._set(q)
+        b_w = self.layout.tyre.stiffness * (np.asarray(self._skel.getLinearJacobian(
+            self._tyre_node, self._contact))[2] @ S)  # the tyre force kt w at the contact
         wheel_z = np.asarray(self._skel.getLinearJacobian(self._tyre_node, self._wheel_center))[2] @ S
         chassis = S[self._chassis_dof]
         d = S.shape[1]
