@@ -346,6 +346,25 @@ def test_compliance_equilibrium_converges_or_raises(monkeypatch):
     assert car._equilibrium is None
 
 
+@pytest.mark.parametrize("scale", [10, 100])
+def test_stiff_compliance_equilibrium_reaches_the_tolerance(scale):
+    # Reference: the target, the reduced force to 1e-9 N (or 1e-15 m times the
+    # stiffest spring), reached rather than accepted as stalled (it stalled at 1e-2 N).
+    car = qcar.QuarterCar("double_wishbone", "compliance", bushing_scale=scale)
+    stiffest = max(float(np.max(b["kt"])) for b in car._bushings)
+    assert car.equilibrium().force_residual < max(1e-9, 1e-15 * stiffest)
+
+
+def test_retraction_by_a_zero_step_is_the_identity(compliant):
+    # Reference: a retraction's definition, R(q, 0) = q; DART's integratePositions
+    # alone moves rotation vectors below 1e-3 rad by |r|^3 / 6.
+    car = compliant
+    q = car.equilibrium().q.copy()
+    for _, idx, _ in car._rotational_joints:
+        q[idx[0]:idx[0] + 3] = [4e-4, -2e-4, 1e-4]  # below DART's series threshold
+    assert_allclose(car._retract(q, np.zeros(car.n)), q, rtol=0, atol=1e-17)
+
+
 def test_v0_must_satisfy_the_loop_closures(cars):
     car = cars["double_wishbone"]
     with pytest.raises(ValueError, match="v0 violates the loop closures"):

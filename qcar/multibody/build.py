@@ -292,11 +292,26 @@ class Builder:
         self._skel.setVelocities(np.zeros(self.n) if v is None else v)
 
     def _retract(self, q, dq) -> np.ndarray:
-        """``q`` moved along the tangent vector ``dq`` (DART's integratePositions)."""
-        self._skel.setPositions(q)
-        self._skel.setVelocities(dq)
-        self._skel.integratePositions(1.0)
-        return np.array(self._skel.getPositions())
+        """``q`` moved along the tangent vector ``dq`` (DART's
+        integratePositions), exactly ``q`` when ``dq`` is zero.
+
+        DART's exponential map of a ball or free joint's rotation vector
+        ``r`` is the series ``I + [r] + [r]^2 / 2`` below ``|r| = 1e-3`` rad,
+        off by ``|r|^3 / 6`` (2e-11 rad at 5e-4 rad), and its logarithm is
+        exact, so integratePositions moves such a joint by that much even at
+        a zero step. That bias stalled the compliance equilibrium with stiff
+        bushings (its Newton correction cancelled by the bias, 1e-2 N left at
+        ``bushing_scale=10``); it is removed by subtracting DART's own zero
+        step, which leaves the first and second order of the step alone."""
+        skel = self._skel
+        skel.setPositions(q)
+        skel.setVelocities(np.zeros(self.n))
+        skel.integratePositions(1.0)
+        bias = np.array(skel.getPositions()) - q
+        skel.setPositions(q)
+        skel.setVelocities(dq)
+        skel.integratePositions(1.0)
+        return np.array(skel.getPositions()) - bias
 
     def _world_point(self, body: str, local) -> np.ndarray:
         T = self._nodes[body].getWorldTransform()

@@ -73,12 +73,28 @@ class Statics:
         return self._equilibrium
 
     def _settle(self, q) -> np.ndarray:
-        """Newton with a backtracking line search on the constraint manifold:
-        the reduced force ``S^T F`` to below ``_EQUILIBRIUM_TOLERANCE`` (or
-        1e-15 m times the stiffest spring, the resolution of positions) or
-        until the Newton correction is below ``_POSITION_ACCEPT``, the loops
-        closed to rounding at every iterate. Raises RuntimeError if neither
-        happens; the force left is reported in ``Equilibrium.force_residual``."""
+        """Quasi-Newton with a backtracking line search on the constraint
+        manifold: the reduced force ``S^T F`` to below
+        ``_EQUILIBRIUM_TOLERANCE`` (or 1e-15 m times the stiffest spring, the
+        resolution of positions), the loops closed to rounding at every
+        iterate.
+
+        The reduced stiffness (forward differences, :meth:`_tangent_stiffness`)
+        is factored once and kept while the force falls at least twofold per
+        step, corrected by Broyden's rank-one update from each step's change
+        of force; it is recomputed when the force falls more slowly, and at
+        once when a step from a kept stiffness raises the force (a step from
+        a fresh one is halved instead). Only the equilibrium depends on this
+        choice, not the linear model (:meth:`matrices` differentiates afresh).
+
+        Raises RuntimeError unless the force gets below the tolerance, or a
+        correction from a fresh stiffness falls below ``_POSITION_ACCEPT``
+        (converged in positions; stiff bushings' noise floor); the force
+        left is reported in ``Equilibrium.force_residual``. With bushings 10
+        to 100 times stiffer this used to stall at 1e-2 to 1e-5 N, accepted
+        only by that last rule: DART's retraction moved small rotation
+        vectors by ``|r|^3 / 6`` even at a zero step, which
+        :meth:`_retract` now removes; they converge to the tolerance."""
         zeros = np.zeros(self.n)
         _, independent = self._null_space(q)
         dependent = np.array([i for i in range(self.n) if i not in set(independent)], dtype=int)
@@ -97,27 +113,35 @@ class Statics:
         S, F, residual = reduced_force(q)
         error = float(np.max(np.abs(residual)))
         correction = math.inf
+        K = None
         for _ in range(_EQUILIBRIUM_ITERATIONS):
             if error < tolerance:
                 return q
-            step = S @ np.linalg.solve(self._reduced_stiffness(q, S, F), residual)
-            correction = float(np.max(np.abs(step)))
-            for _ in range(12):  # halve the step until the residual falls
-                trial = close(self._retract(q, step))
+            fresh = K is None
+            if fresh:
+                K = self._tangent_stiffness(q, S, F)
+            x = np.linalg.solve(K, residual)  # the step in the independent coordinates
+            for _ in range(12):  # halve a fresh stiffness's step until the force falls
+                trial = close(self._retract(q, S @ x))
                 S_t, F_t, residual_t = reduced_force(trial)
                 error_t = float(np.max(np.abs(residual_t)))
-                if error_t < error:
+                if error_t < error or not fresh:
                     break
-                step = 0.5 * step
+                x = 0.5 * x
             else:
                 break
+            if fresh:
+                correction = float(np.max(np.abs(S @ x)))
+            if error_t >= error:  # a kept stiffness went astray: recompute it here
+                K = None
+                continue
+            K = None if error_t > 0.5 * error else K + np.outer(residual - residual_t - K @ x, x) / (x @ x)
             q, S, F, residual, error = trial, S_t, F_t, residual_t, error_t
         if error < tolerance:
             return q
         if correction < _POSITION_ACCEPT:
-            # Newton stalled with its correction this small: converged in positions,
-            # what is left of the force being the noise floor of stiff springs
-            # (seen with bushings scaled 10-1000 fold)
+            # a step from a fresh stiffness this small: converged in positions, what
+            # is left of the force being the noise floor of stiff springs
             return q
         raise RuntimeError(
             f"{self.layout.path}: the {self.variant} equilibrium did not converge: reduced force residual "

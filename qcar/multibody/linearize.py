@@ -48,8 +48,10 @@ class LinearMatrices:
 class Linearization:
     """The linear model of a :class:`QuarterCar` about its equilibrium."""
 
-    def _reduced_stiffness(self, q, S, F0) -> np.ndarray:
-        """``-S^T d(F + J^T lambda0)/dq S`` by central differences in the tangent space."""
+    def _reduced_stiffness(self, q, S, F0, central: bool = True) -> np.ndarray:
+        """``-S^T d(F + J^T lambda0)/dq S`` by central differences in the
+        tangent space (forward differences, half the cost and first-order
+        accurate, with ``central=False``)."""
         step = _fd_step()
         self._set(q)
         J0 = self._closure_jacobian()
@@ -61,10 +63,20 @@ class Linearization:
             return F + (self._closure_jacobian().T @ lam if J0.size else 0.0)
 
         columns = []
-        for i in range(S.shape[1]):
-            dq = step * S[:, i]
-            columns.append(-(G(self._retract(q, dq)) - G(self._retract(q, -dq))) / (2 * step))
+        if central:
+            for i in range(S.shape[1]):
+                dq = step * S[:, i]
+                columns.append(-(G(self._retract(q, dq)) - G(self._retract(q, -dq))) / (2 * step))
+        else:
+            G0 = F0 + (J0.T @ lam if J0.size else 0.0)
+            for i in range(S.shape[1]):
+                columns.append(-(G(self._retract(q, step * S[:, i])) - G0) / step)
         return S.T @ np.column_stack(columns)
+
+    def _tangent_stiffness(self, q, S, F0) -> np.ndarray:
+        """The reduced stiffness for Newton's method (:meth:`_settle`): forward
+        differences, accurate enough to steer it."""
+        return self._reduced_stiffness(q, S, F0, central=False)
 
     def linearize(self, name: str | None = None):
         """The linear model of eq. (2) about static equilibrium.
