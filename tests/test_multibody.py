@@ -244,6 +244,16 @@ def test_stacked_bushing_forces_match_dart_point_jacobians(name):
     assert_allclose(car._bushing_forces(v), expected, rtol=0, atol=1e-12 * np.max(np.abs(expected)))
 
 
+def test_forces_at_many_poses_match_one_by_one(compliant):
+    # Reference: _generalized_forces pose by pose (the batched bushing arithmetic
+    # of _static_forces must give the same rows, to rounding).
+    car = compliant
+    rng = np.random.default_rng(7)
+    poses = [car._retract(car.equilibrium().q, 0.01 * rng.standard_normal(car.n)) for _ in range(4)]
+    expected = np.array([car._generalized_forces(q, np.zeros(car.n)) for q in poses])
+    assert_allclose(car._static_forces(poses), expected, rtol=0, atol=1e-12 * np.max(np.abs(expected)))
+
+
 @pytest.mark.parametrize("name, variant", [("double_wishbone", "compliance"), ("macpherson", "compliance"),
                                            ("double_wishbone", "kinematic")])
 def test_damping_and_input_matrices_match_central_differences(name, variant):

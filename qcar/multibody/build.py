@@ -115,30 +115,30 @@ _EPS[0, 2, 1] = _EPS[2, 1, 0] = _EPS[1, 0, 2] = -1.0
 
 
 def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Row-wise cross products of two stacks ``(k, 3)``."""
-    return np.einsum("ijk,nj,nk->ni", _EPS, a, b)
+    """Cross products along the last axis of two stacks ``(..., 3)``."""
+    return np.einsum("ijk,...j,...k->...i", _EPS, a, b)
 
 
 def _log_so3_stack(R: np.ndarray) -> np.ndarray:
-    """:func:`_log_so3` of a stack of rotation matrices ``(k, 3, 3)``."""
-    w = np.einsum("ijk,nkj->ni", _EPS, R)  # R21 - R12, R02 - R20, R10 - R01
-    sin = 0.5 * np.sqrt(np.einsum("ki,ki->k", w, w))
-    cos = 0.5 * (np.einsum("kii->k", R) - 1.0)
+    """:func:`_log_so3` of a stack of rotation matrices ``(..., 3, 3)``."""
+    w = np.einsum("ijk,...kj->...i", _EPS, R)  # R21 - R12, R02 - R20, R10 - R01
+    sin = 0.5 * np.sqrt(np.einsum("...i,...i->...", w, w))
+    cos = 0.5 * (np.einsum("...ii->...", R) - 1.0)
     small = sin < 1e-12
     factor = np.where(small, 0.5, np.arctan2(sin, cos) / (2.0 * np.where(small, 1.0, sin)))
-    return factor[:, None] * w
+    return factor[..., None] * w
 
 
 def _jl_inverse_transpose_times(r: np.ndarray, y: np.ndarray) -> np.ndarray:
     """``Jr(-r)^-T y`` (= ``Jl(r)^-T y``, :func:`_so3_jr_inverse`) for stacks
-    ``(k, 3)`` of rotation vectors ``r`` and vectors ``y``:
+    ``(..., 3)`` of rotation vectors ``r`` and vectors ``y``:
     ``y + r x y / 2 + c r x (r x y)``."""
-    angle = np.sqrt(np.einsum("ki,ki->k", r, r))
+    angle = np.sqrt(np.einsum("...i,...i->...", r, r))
     small = angle < 1e-6
     a = np.where(small, 1.0, angle)
     c = np.where(small, 1.0 / 12.0, 1.0 / a**2 - (1.0 + np.cos(a)) / (2.0 * a * np.sin(a)))
     ry = _cross(r, y)
-    return y + 0.5 * ry + c[:, None] * _cross(r, ry)
+    return y + 0.5 * ry + c[..., None] * _cross(r, ry)
 
 
 class Builder:
@@ -314,8 +314,8 @@ class Builder:
         return np.array(skel.getPositions()) - bias
 
     def _world_point(self, body: str, local) -> np.ndarray:
-        T = self._nodes[body].getWorldTransform()
-        return T.rotation() @ local + T.translation()
+        T = self._nodes[body].getTransform().matrix()  # in the world frame
+        return T[:3, :3] @ local + T[:3, 3]
 
     def world_point(self, body: str, point, q=None) -> np.ndarray:
         """World position (m) of a point given in layout coordinates at the
@@ -412,6 +412,31 @@ class Builder:
 
     def _generalized_forces(self, q, v, u=0.0, w=0.0, spring_preload=None, tyre_preload=None) -> np.ndarray:
         """Applied minus bias forces, ``tau(q, v, u, w) - c(q, v) - g(q)`` (N, N m)."""
+        tau = self._element_forces(q, v, u, w, spring_preload, tyre_preload)
+        if self._bushings:
+            tau += self._bushing_forces(v)
+        return tau
+
+    def _static_forces(self, poses, extra=None) -> np.ndarray:
+        """``_generalized_forces(q, 0)`` at each of the positions ``poses``,
+        one row each, with ``extra()`` (evaluated with the pose set) added
+        to its row. DART is queried pose by pose, the bushings' arithmetic
+        done once for all (finite differences call this)."""
+        zeros = np.zeros(self.n)
+        rows, transforms, jacobians = [], [], []
+        for q in poses:
+            tau = self._element_forces(q, zeros)
+            rows.append(tau if extra is None else tau + extra())
+            if self._bushings:
+                transforms.append(self._bushing_transforms())
+                jacobians.append(self._bushing_jacobians())
+        F = np.array(rows)
+        if self._bushings:
+            F += self._bushing_forces(zeros, np.array(transforms), np.array(jacobians))
+        return F
+
+    def _element_forces(self, q, v, u=0.0, w=0.0, spring_preload=None, tyre_preload=None) -> np.ndarray:
+        """:meth:`_generalized_forces` without the bushings; leaves ``q, v`` set."""
         skel = self._skel
         self._set(q, v)
         eq = self._equilibrium
@@ -426,8 +451,6 @@ class Builder:
         Jc = skel.getLinearJacobian(self._tyre_node, self._contact)
         z_contact = self._world_point(layout.tyre.body, self._contact)[2]
         tau += Jc[2] * (ft0 + layout.tyre.stiffness * (w - (z_contact - self._contact[2])))
-        if self._bushings:
-            tau += self._bushing_forces(v)
         return tau
 
     def energy(self, q, v, w: float = 0.0) -> tuple[float, float]:
@@ -466,28 +489,44 @@ class Builder:
         for b in self._bushings:
             names += [n for n in (b["parent"], b["child"]) if n not in names]
         self._bushing_nodes = [self._nodes[n] for n in names]
+        parent = np.array([names.index(b["parent"]) for b in self._bushings], dtype=int)
+        child = np.array([names.index(b["child"]) for b in self._bushings], dtype=int)
+        bodies = np.arange(len(names))[:, None]
         self._bushing_stack = {
-            "parent": np.array([names.index(b["parent"]) for b in self._bushings], dtype=int),
-            "child": np.array([names.index(b["child"]) for b in self._bushings], dtype=int),
+            "parent": parent, "child": child,
+            # (bodies, bushings): which body is each bushing's parent, child
+            "parent_of": (bodies == parent).astype(float), "child_of": (bodies == child).astype(float),
             **{key: np.array([b[key] for b in self._bushings], dtype=float).reshape((-1, 3, 3) if key == "R" else (-1, 3))
                for key in ("point", "R", "kt", "kr", "ct", "cr")},
         }
 
-    def _bushing_state(self):
+    def _bushing_transforms(self) -> np.ndarray:
+        """World transforms (4 x 4) of the bodies in ``self._bushing_nodes``."""
+        return np.array([node.getTransform().matrix() for node in self._bushing_nodes])
+
+    def _bushing_jacobians(self) -> np.ndarray:
+        """World Jacobians (6 x n, angular rows first, at the body origin) of
+        the bodies in ``self._bushing_nodes``."""
+        skel = self._skel
+        return np.array([skel.getWorldJacobian(node) for node in self._bushing_nodes])
+
+    def _bushing_state(self, T=None):
         """Every bushing's translation ``delta`` (m) and rotation vector
         ``theta`` (rad) in its own frame, that frame ``Rw`` in world axes
         (carried by the parent) and the child's bushing point ``xb`` in world
         coordinates, stacked one row per bushing; and the world transforms
-        ``(R, t)`` of the bodies in ``self._bushing_nodes``."""
+        ``(R, t)`` of the bodies in ``self._bushing_nodes``. ``T`` (default:
+        :meth:`_bushing_transforms`) may carry leading axes (poses), which
+        every result then carries too."""
         st = self._bushing_stack
-        T = np.array([node.getTransform().matrix() for node in self._bushing_nodes])
-        R, t = T[:, :3, :3], T[:, :3, 3]
-        Ra, Rb = R[st["parent"]], R[st["child"]]
+        T = self._bushing_transforms() if T is None else T
+        R, t = T[..., :3, :3], T[..., :3, 3]
+        Ra, Rb = R[..., st["parent"], :, :], R[..., st["child"], :, :]
         Rw = Ra @ st["R"]
-        xa = np.einsum("kij,kj->ki", Ra, st["point"]) + t[st["parent"]]
-        xb = np.einsum("kij,kj->ki", Rb, st["point"]) + t[st["child"]]
-        delta = np.einsum("kji,kj->ki", Rw, xb - xa)
-        theta = _log_so3_stack(np.swapaxes(Rw, 1, 2) @ Rb @ st["R"])
+        xa = np.einsum("...kij,kj->...ki", Ra, st["point"]) + t[..., st["parent"], :]
+        xb = np.einsum("...kij,kj->...ki", Rb, st["point"]) + t[..., st["child"], :]
+        delta = np.einsum("...kji,...kj->...ki", Rw, xb - xa)
+        theta = _log_so3_stack(np.swapaxes(Rw, -1, -2) @ Rb @ st["R"])
         return delta, theta, Rw, xb, (R, t)
 
     def _damping_matrix(self, q) -> np.ndarray:
@@ -516,7 +555,7 @@ class Builder:
             D += np.einsum("bin,bi,bim->nm", local, c, local)
         return D
 
-    def _bushing_forces(self, v) -> np.ndarray:
+    def _bushing_forces(self, v, T=None, J=None) -> np.ndarray:
         """The bushings' generalised force, the exact gradient of their
         potential (:meth:`energy`) plus their damping.
 
@@ -527,25 +566,25 @@ class Builder:
         the bushings conservative, so that the undamped model keeps its
         energy. The wrenches are summed per body at its origin and mapped by
         one world Jacobian per body (a point's Jacobian is the origin's
-        shifted by the point: ``J_lin - [r]x J_ang``)."""
-        skel = self._skel
+        shifted by the point: ``J_lin - [r]x J_ang``). The bodies' transforms
+        ``T`` and Jacobians ``J`` (default: at the state set) may carry a
+        leading axis of poses (then ``v`` must be zero)."""
         st = self._bushing_stack
         parent, child = st["parent"], st["child"]
-        delta, theta, Rw, xb, (_, t) = self._bushing_state()
-        J = np.array([skel.getWorldJacobian(node) for node in self._bushing_nodes])  # (bodies, 6, n)
-        ra, rb = xb - t[parent], xb - t[child]  # xb from each body's origin
+        delta, theta, Rw, xb, (_, t) = self._bushing_state(T)
+        J = self._bushing_jacobians() if J is None else J  # (..., bodies, 6, n)
+        ra, rb = xb - t[..., parent, :], xb - t[..., child, :]  # xb from each body's origin
         f_local = -st["kt"] * delta
         m_local = -_jl_inverse_transpose_times(theta, st["kr"] * theta)
-        if np.any(v):
+        if v.any():
             twist = J @ v  # (bodies, 6): angular velocity, velocity of the origin
             wa, wb = twist[parent, :3], twist[child, :3]
             omega = wb - wa
             vel = twist[child, 3:] + _cross(wb, rb) - twist[parent, 3:] - _cross(wa, ra)
             f_local = f_local - st["ct"] * np.einsum("kji,kj->ki", Rw, vel)
             m_local = m_local - st["cr"] * np.einsum("kji,kj->ki", Rw, omega)
-        force = np.einsum("kij,kj->ki", Rw, f_local)
-        torque = np.einsum("kij,kj->ki", Rw, m_local)
-        W = np.zeros((len(self._bushing_nodes), 6))
-        np.add.at(W, child, np.hstack([torque + _cross(rb, force), force]))
-        np.subtract.at(W, parent, np.hstack([torque + _cross(ra, force), force]))
-        return np.einsum("bin,bi->n", J, W)
+        force = np.einsum("...kij,...kj->...ki", Rw, f_local)
+        torque = np.einsum("...kij,...kj->...ki", Rw, m_local)
+        W = (st["child_of"] @ np.concatenate([torque + _cross(rb, force), force], axis=-1)
+             - st["parent_of"] @ np.concatenate([torque + _cross(ra, force), force], axis=-1))
+        return np.einsum("...bin,...bi->...n", J, W)

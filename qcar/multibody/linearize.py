@@ -56,22 +56,20 @@ class Linearization:
         self._set(q)
         J0 = self._closure_jacobian()
         lam = np.linalg.lstsq(J0.T, -F0, rcond=None)[0] if J0.size else np.zeros(0)
-        zeros = np.zeros(self.n)
 
-        def G(qq):
-            F = self._generalized_forces(qq, zeros)
-            return F + (self._closure_jacobian().T @ lam if J0.size else 0.0)
+        def constraint_force():  # J^T lambda0 at the pose set
+            return self._closure_jacobian().T @ lam
 
-        columns = []
+        extra = constraint_force if J0.size else None
+        d = S.shape[1]
         if central:
-            for i in range(S.shape[1]):
-                dq = step * S[:, i]
-                columns.append(-(G(self._retract(q, dq)) - G(self._retract(q, -dq))) / (2 * step))
+            G = self._static_forces([self._retract(q, sign * step * S[:, i]) for i in range(d) for sign in (1, -1)],
+                                    extra)
+            columns = -(G[0::2] - G[1::2]) / (2 * step)
         else:
             G0 = F0 + (J0.T @ lam if J0.size else 0.0)
-            for i in range(S.shape[1]):
-                columns.append(-(G(self._retract(q, step * S[:, i])) - G0) / step)
-        return S.T @ np.column_stack(columns)
+            columns = -(self._static_forces([self._retract(q, step * S[:, i]) for i in range(d)], extra) - G0) / step
+        return S.T @ columns.T
 
     def _tangent_stiffness(self, q, S, F0) -> np.ndarray:
         """The reduced stiffness for Newton's method (:meth:`_settle`): forward
