@@ -265,7 +265,7 @@ def evaluate(layout, variant: str = "kinematic", gains: bool = False) -> dict[st
     full = car.linearize()
     reduced = full if full.nstates == 4 else REDUCTIONS["Model I"](full, 4).sys
     values = equivalent_parameters(reduced).parameters.as_dict()
-    kinematic = car if variant == "kinematic" else QuarterCar(layout, "kinematic")
+    kinematic = car.kinematic
     values["motion_ratio"] = motion_ratio(kinematic)
     modes = oscillatory_modes(full)
     if len(modes) < 2:

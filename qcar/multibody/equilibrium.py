@@ -48,12 +48,31 @@ class Statics:
             self._equilibrium = self._solve_equilibrium()
         return self._equilibrium
 
+    @property
+    def kinematic(self):
+        """The kinematic variant of the same layout (the model itself if it is
+        kinematic), built once: it gives the compliance variant its preloads
+        and a study its motion ratio.
+
+        Examples
+        --------
+        >>> import qcar
+        >>> car = qcar.QuarterCar("double_wishbone", "compliance")
+        >>> car.kinematic.variant, car.kinematic is car.kinematic
+        ('kinematic', True)
+        """
+        if self.variant == "kinematic":
+            return self
+        if getattr(self, "_kinematic", None) is None:
+            self._kinematic = type(self)(self.layout, "kinematic")
+        return self._kinematic
+
     def _solve_equilibrium(self) -> "Equilibrium":
         if self.variant == "kinematic":
             fs0, ft0 = self._design_preloads(self)
             q = self.q_design
         else:
-            fs0, ft0 = self._design_preloads(type(self)(self.layout, "kinematic"))
+            fs0, ft0 = self._design_preloads(self.kinematic)
             self._equilibrium = Equilibrium(self.q_design, fs0, ft0, math.nan, 0.0)
             try:
                 q = self._settle(self.q_design.copy())
@@ -75,8 +94,7 @@ class Statics:
     def _settle(self, q) -> np.ndarray:
         """Quasi-Newton with a backtracking line search on the constraint
         manifold: the reduced force ``S^T F`` to below
-        ``_EQUILIBRIUM_TOLERANCE`` (or 1e-15 m times the stiffest spring, the
-        resolution of positions), the loops closed to rounding at every
+        ``_EQUILIBRIUM_TOLERANCE``, the loops closed to rounding at every
         iterate.
 
         The reduced stiffness (forward differences, :meth:`_tangent_stiffness`)
@@ -87,23 +105,27 @@ class Statics:
         a fresh one is halved instead). Only the equilibrium depends on this
         choice, not the linear model (:meth:`matrices` differentiates afresh).
 
-        Raises RuntimeError unless the force gets below the tolerance, or a
-        correction from a fresh stiffness falls below ``_POSITION_ACCEPT``
-        (converged in positions; stiff bushings' noise floor); the force
-        left is reported in ``Equilibrium.force_residual``. With bushings 10
-        to 100 times stiffer this used to stall at 1e-2 to 1e-5 N, accepted
-        only by that last rule: DART's retraction moved small rotation
-        vectors by ``|r|^3 / 6`` even at a zero step, which
-        :meth:`_retract` now removes; they converge to the tolerance."""
+        If the force stops falling before the tolerance, the iterate is
+        accepted only if its force is below 1e-15 m times the stiffest spring
+        (the resolution of positions turned into force) or the last
+        correction from a fresh stiffness was below ``_POSITION_ACCEPT``
+        (converged in positions); otherwise RuntimeError. The force left is
+        reported in ``Equilibrium.force_residual``. With bushings 10 to 100
+        times stiffer this used to stall at 1e-2 to 1e-5 N, accepted only by
+        the last rule: DART's retraction moved small rotation vectors by
+        ``|r|^3 / 6`` even at a zero step, which :meth:`_retract` now
+        removes; they converge to the resolution of positions."""
         zeros = np.zeros(self.n)
         _, independent = self._null_space(q)
         dependent = np.array([i for i in range(self.n) if i not in set(independent)], dtype=int)
         # Positions resolve to ~1e-15 m, which the stiffest spring turns into a force.
         stiffest = max([float(np.max(b["kt"])) for b in self._bushings] + [self.layout.tyre.stiffness])
-        tolerance = max(_EQUILIBRIUM_TOLERANCE, 1e-15 * stiffest)
+        floor = max(_EQUILIBRIUM_TOLERANCE, 1e-15 * stiffest)
+
+        closing = {}  # the loop closure's factorised Jacobian, kept from step to step
 
         def close(qq):
-            return self._close_loops_in_positions(qq, dependent) if dependent.size else qq
+            return self._close_loops_in_positions(qq, dependent, closing) if dependent.size else qq
 
         def reduced_force(qq):
             S, _ = self._null_space(qq)
@@ -115,7 +137,7 @@ class Statics:
         correction = math.inf
         K = None
         for _ in range(_EQUILIBRIUM_ITERATIONS):
-            if error < tolerance:
+            if error < _EQUILIBRIUM_TOLERANCE:
                 return q
             fresh = K is None
             if fresh:
@@ -125,19 +147,19 @@ class Statics:
                 trial = close(self._retract(q, S @ x))
                 S_t, F_t, residual_t = reduced_force(trial)
                 error_t = float(np.max(np.abs(residual_t)))
-                if error_t < error or not fresh:
+                if error_t < error or not fresh or error < floor:
                     break
                 x = 0.5 * x
-            else:
-                break
             if fresh:
                 correction = float(np.max(np.abs(S @ x)))
-            if error_t >= error:  # a kept stiffness went astray: recompute it here
-                K = None
+            if error_t >= error:
+                if fresh or error < floor:
+                    break  # the force stopped falling: accepted or raised below
+                K = None  # a kept stiffness went astray: recompute it here
                 continue
             K = None if error_t > 0.5 * error else K + np.outer(residual - residual_t - K @ x, x) / (x @ x)
             q, S, F, residual, error = trial, S_t, F_t, residual_t, error_t
-        if error < tolerance:
+        if error < floor:
             return q
         if correction < _POSITION_ACCEPT:
             # a step from a fresh stiffness this small: converged in positions, what
@@ -145,7 +167,8 @@ class Statics:
             return q
         raise RuntimeError(
             f"{self.layout.path}: the {self.variant} equilibrium did not converge: reduced force residual "
-            f"{error:.2e} N after {_EQUILIBRIUM_ITERATIONS} Newton iterations (target {tolerance:.1e} N)")
+            f"{error:.2e} N after {_EQUILIBRIUM_ITERATIONS} Newton iterations (target {_EQUILIBRIUM_TOLERANCE:.0e} N, "
+            f"or {floor:.1e} N where the force stops falling)")
 
     @staticmethod
     def _design_preloads(car) -> tuple[float, float]:
