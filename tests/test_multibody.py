@@ -254,6 +254,22 @@ def test_forces_at_many_poses_match_one_by_one(compliant):
     assert_allclose(car._static_forces(poses), expected, rtol=0, atol=1e-12 * np.max(np.abs(expected)))
 
 
+def test_closure_forces_match_the_closure_jacobian(compliant):
+    # Reference: constraints' closure Jacobian from DART's point Jacobians: the batched
+    # constraint forces of _static_forces must be J(q)^T lambda, to rounding.
+    car = compliant
+    rng = np.random.default_rng(8)
+    poses = [car._retract(car.equilibrium().q, 0.01 * rng.standard_normal(car.n)) for _ in range(3)]
+    lam = 100.0 * rng.standard_normal(3 * len(car._closures))
+    expected = []
+    for q in poses:
+        car._set(q)
+        expected.append(car._closure_jacobian().T @ lam)
+    expected = np.array(expected)
+    ours = car._static_forces(poses, lam) - car._static_forces(poses)
+    assert_allclose(ours, expected, rtol=0, atol=1e-11 * np.max(np.abs(expected)))
+
+
 @pytest.mark.parametrize("name, variant", [("double_wishbone", "compliance"), ("macpherson", "compliance"),
                                            ("double_wishbone", "kinematic")])
 def test_damping_and_input_matrices_match_central_differences(name, variant):

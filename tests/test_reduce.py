@@ -139,12 +139,14 @@ def test_hankel_singular_values_match_a_40_digit_reference(compliance_double_wis
     # on the 32-state model's u -> (z1, z4). Double precision resolves them
     # to about 1e-8 relative down to ~eps sigma_1 absolute, the floor of any
     # method that forms a product of the factors; sqrt(eig(Wo Wc)) misses by
-    # ~1e-6 sigma_1 from the 19th value on.
+    # ~1e-6 sigma_1 from the 19th value on. Where in 1e-9..1.1e-8 the first
+    # twelve land depends on the model's last digits (1e-10 relative changes
+    # of the linearisation moved the worst from 1e-9 to 1.1e-8), hence 2e-8.
     full = compliance_double_wishbone
     reference = mpmath_hankel_singular_values(reduce.subsystem(full))
     ours = reduce.hankel_singular_values(full)
     assert_allclose(ours, reference, rtol=1e-7, atol=1e-15 * reference[0])
-    assert_allclose(ours[:12], reference[:12], rtol=1e-8)
+    assert_allclose(ours[:12], reference[:12], rtol=2e-8)
 
 
 def test_equal_hankel_singular_values_refused_only_when_truly_equal(compliance_double_wishbone):

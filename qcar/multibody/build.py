@@ -239,7 +239,7 @@ class Builder:
         self._tyre_node = self._nodes[layout.tyre.body]
         self.n = skel.getNumDofs()
         self.q_design = np.zeros(self.n)
-        self._prepare_bushings()
+        self._prepare_elements()
         self._check_mobility()
 
     def _dof_index(self, joint_name: str, i: int) -> int:
@@ -412,46 +412,71 @@ class Builder:
 
     def _generalized_forces(self, q, v, u=0.0, w=0.0, spring_preload=None, tyre_preload=None) -> np.ndarray:
         """Applied minus bias forces, ``tau(q, v, u, w) - c(q, v) - g(q)`` (N, N m)."""
-        tau = self._element_forces(q, v, u, w, spring_preload, tyre_preload)
+        self._set(q, v)
+        T, J = self._element_frames()
+        tau = -np.asarray(self._skel.getCoriolisAndGravityForces())
+        tau += self._strut_and_tyre_forces(np.asarray(q)[None], np.asarray(v)[None], u, w, T[None], J[None],
+                                           spring_preload, tyre_preload)[0]
         if self._bushings:
-            tau += self._bushing_forces(v)
+            tau += self._bushing_forces(v, T, J)
         return tau
 
-    def _static_forces(self, poses, extra=None) -> np.ndarray:
+    def _static_forces(self, poses, lam=None) -> np.ndarray:
         """``_generalized_forces(q, 0)`` at each of the positions ``poses``,
-        one row each, with ``extra()`` (evaluated with the pose set) added
-        to its row. DART is queried pose by pose, the bushings' arithmetic
-        done once for all (finite differences call this)."""
-        zeros = np.zeros(self.n)
-        rows, transforms, jacobians = [], [], []
+        one row each, plus the loop closures' constraint forces ``J(q)^T
+        lam`` if ``lam`` is given. DART is queried pose by pose, the force
+        elements' arithmetic done once for all (finite differences call
+        this)."""
+        bias, transforms, jacobians = [], [], []
         for q in poses:
-            tau = self._element_forces(q, zeros)
-            rows.append(tau if extra is None else tau + extra())
-            if self._bushings:
-                transforms.append(self._bushing_transforms())
-                jacobians.append(self._bushing_jacobians())
-        F = np.array(rows)
+            self._set(q)
+            bias.append(self._skel.getCoriolisAndGravityForces())
+            T, J = self._element_frames()
+            transforms.append(T)
+            jacobians.append(J)
+        Q, T, J = np.array(poses, dtype=float), np.array(transforms), np.array(jacobians)
+        F = -np.array(bias) + self._strut_and_tyre_forces(Q, np.zeros_like(Q), 0.0, 0.0, T, J)
         if self._bushings:
-            F += self._bushing_forces(zeros, np.array(transforms), np.array(jacobians))
+            F += self._bushing_forces(np.zeros(self.n), T, J)
+        if lam is not None and self._closures:
+            F += self._closure_forces(lam, T, J)
         return F
 
-    def _element_forces(self, q, v, u=0.0, w=0.0, spring_preload=None, tyre_preload=None) -> np.ndarray:
-        """:meth:`_generalized_forces` without the bushings; leaves ``q, v`` set."""
-        skel = self._skel
-        self._set(q, v)
+    def _strut_and_tyre_forces(self, Q, V, u, w, T, J, spring_preload=None, tyre_preload=None) -> np.ndarray:
+        """The strut's and the tyre's generalised forces at positions and
+        velocities ``Q, V`` (rows: poses) with the element bodies' frames
+        ``T, J`` (:meth:`_element_frames`, one per pose)."""
         eq = self._equilibrium
         fs0 = eq.spring_preload if spring_preload is None else spring_preload
         ft0 = eq.tyre_preload if tyre_preload is None else tyre_preload
         layout = self.layout
-        tau = -np.asarray(skel.getCoriolisAndGravityForces())
+        F = np.zeros(Q.shape)
         # strut: spring, damper and actuator along the slide; positive extends
-        tau[self._slide] += fs0 - layout.strut.spring_stiffness * q[self._slide] \
-            - layout.strut.damping * v[self._slide] + u
-        # tyre: vertical, at the contact point under the wheel centre
-        Jc = skel.getLinearJacobian(self._tyre_node, self._contact)
-        z_contact = self._world_point(layout.tyre.body, self._contact)[2]
-        tau += Jc[2] * (ft0 + layout.tyre.stiffness * (w - (z_contact - self._contact[2])))
-        return tau
+        F[:, self._slide] = fs0 - layout.strut.spring_stiffness * Q[:, self._slide] \
+            - layout.strut.damping * V[:, self._slide] + u
+        # tyre: vertical, at the contact point under the wheel centre (its
+        # Jacobian the body origin's shifted by the point: J_lin - [r]x J_ang)
+        Tt, Jt = T[:, self._tyre_index], J[:, self._tyre_index]
+        r = Tt[:, :3, :3] @ self._contact  # the contact point from the body origin
+        z_contact = r[:, 2] + Tt[:, 2, 3]
+        Jz = Jt[:, 5] - (r[:, 0, None] * Jt[:, 1] - r[:, 1, None] * Jt[:, 0])
+        force = ft0 + layout.tyre.stiffness * (w - (z_contact - self._contact[2]))
+        return F + Jz * force[:, None]
+
+    def _closure_forces(self, lam, T, J) -> np.ndarray:
+        """``J_c^T lam``, the loop closures' constraint forces for multipliers
+        ``lam`` (three per closing joint, N) with ``J_c`` the closure
+        Jacobian (:meth:`_closure_jacobian`: the point on body ``a`` minus
+        the point on body ``b``), from the element bodies' frames ``T, J``
+        (:meth:`_element_frames`, leading axes allowed)."""
+        cs = self._closure_stack
+        R = T[..., :3, :3]
+        ra = np.einsum("...kij,kj->...ki", R[..., cs["a"], :, :], cs["point"])
+        rb = np.einsum("...kij,kj->...ki", R[..., cs["b"], :, :], cs["point"])
+        lam = np.broadcast_to(np.reshape(lam, (-1, 3)), ra.shape)
+        W = (cs["a_of"] @ np.concatenate([_cross(ra, lam), lam], axis=-1)
+             - cs["b_of"] @ np.concatenate([_cross(rb, lam), lam], axis=-1))
+        return np.einsum("...bin,...bi->...n", J, W)
 
     def energy(self, q, v, w: float = 0.0) -> tuple[float, float]:
         """Kinetic and potential energy (J) at positions ``q`` and velocities
@@ -482,44 +507,54 @@ class Builder:
             potential += 0.5 * float(np.sum(delta * st["kt"] * delta) + np.sum(theta * st["kr"] * theta))
         return kinetic, potential
 
-    def _prepare_bushings(self) -> None:
-        """Stack the bushings' data for :meth:`_bushing_state` (one array per
-        quantity, one row per bushing) and list the bodies they join."""
+    def _prepare_elements(self) -> None:
+        """List the bodies whose frames the force elements read (bushings,
+        loop closures, tyre) and stack the bushings' and the closures' data
+        (one array per quantity, one row per element) for the batched
+        arithmetic of :meth:`_bushing_forces` and :meth:`_closure_forces`."""
         names: list[str] = []
-        for b in self._bushings:
-            names += [n for n in (b["parent"], b["child"]) if n not in names]
-        self._bushing_nodes = [self._nodes[n] for n in names]
+        for body in [n for b in self._bushings for n in (b["parent"], b["child"])] \
+                + [n for a, b, _, _ in self._closures for n in (a, b)] + [self.layout.tyre.body]:
+            if body not in names:
+                names.append(body)
+        self._element_nodes = [self._nodes[n] for n in names]
+        self._tyre_index = names.index(self.layout.tyre.body)
+        bodies = np.arange(len(names))[:, None]
+
+        def incidence(index):  # (bodies, elements): which body each element acts on
+            return (bodies == index).astype(float)
+
         parent = np.array([names.index(b["parent"]) for b in self._bushings], dtype=int)
         child = np.array([names.index(b["child"]) for b in self._bushings], dtype=int)
-        bodies = np.arange(len(names))[:, None]
         self._bushing_stack = {
-            "parent": parent, "child": child,
-            # (bodies, bushings): which body is each bushing's parent, child
-            "parent_of": (bodies == parent).astype(float), "child_of": (bodies == child).astype(float),
+            "parent": parent, "child": child, "parent_of": incidence(parent), "child_of": incidence(child),
             **{key: np.array([b[key] for b in self._bushings], dtype=float).reshape((-1, 3, 3) if key == "R" else (-1, 3))
                for key in ("point", "R", "kt", "kr", "ct", "cr")},
         }
+        a = np.array([names.index(c[0]) for c in self._closures], dtype=int)
+        b = np.array([names.index(c[1]) for c in self._closures], dtype=int)
+        self._closure_stack = {"a": a, "b": b, "a_of": incidence(a), "b_of": incidence(b),
+                               "point": np.array([c[2] for c in self._closures], dtype=float).reshape(-1, 3)}
 
-    def _bushing_transforms(self) -> np.ndarray:
-        """World transforms (4 x 4) of the bodies in ``self._bushing_nodes``."""
-        return np.array([node.getTransform().matrix() for node in self._bushing_nodes])
-
-    def _bushing_jacobians(self) -> np.ndarray:
-        """World Jacobians (6 x n, angular rows first, at the body origin) of
-        the bodies in ``self._bushing_nodes``."""
+    def _element_frames(self) -> tuple[np.ndarray, np.ndarray]:
+        """World transforms (4 x 4) and world Jacobians (6 x n, angular rows
+        first, at the body origin) of the bodies in ``self._element_nodes``,
+        at the state set."""
         skel = self._skel
-        return np.array([skel.getWorldJacobian(node) for node in self._bushing_nodes])
+        nodes = self._element_nodes
+        return (np.array([node.getTransform().matrix() for node in nodes]),
+                np.array([skel.getWorldJacobian(node) for node in nodes]))
 
     def _bushing_state(self, T=None):
         """Every bushing's translation ``delta`` (m) and rotation vector
         ``theta`` (rad) in its own frame, that frame ``Rw`` in world axes
         (carried by the parent) and the child's bushing point ``xb`` in world
         coordinates, stacked one row per bushing; and the world transforms
-        ``(R, t)`` of the bodies in ``self._bushing_nodes``. ``T`` (default:
-        :meth:`_bushing_transforms`) may carry leading axes (poses), which
-        every result then carries too."""
+        ``(R, t)`` of the bodies in ``self._element_nodes``. ``T`` (default:
+        :meth:`_element_frames`) may carry leading axes (poses), which every
+        result then carries too."""
         st = self._bushing_stack
-        T = self._bushing_transforms() if T is None else T
+        T = self._element_frames()[0] if T is None else T
         R, t = T[..., :3, :3], T[..., :3, 3]
         Ra, Rb = R[..., st["parent"], :, :], R[..., st["child"], :, :]
         Rw = Ra @ st["R"]
@@ -535,7 +570,6 @@ class Builder:
         velocities (the Coriolis forces are quadratic and add nothing at rest).
         Each bushing adds ``Jrel^T blockdiag(Rw Cr Rw^T, Rw Ct Rw^T) Jrel``,
         ``Jrel`` the relative point Jacobian of :meth:`_bushing_forces`."""
-        skel = self._skel
         self._set(q)
         D = np.zeros((self.n, self.n))
         D[self._slide, self._slide] = self.layout.strut.damping
@@ -543,8 +577,8 @@ class Builder:
             return D
         st = self._bushing_stack
         parent, child = st["parent"], st["child"]
-        _, _, Rw, xb, (_, t) = self._bushing_state()
-        J = np.array([skel.getWorldJacobian(node) for node in self._bushing_nodes])
+        T, J = self._element_frames()
+        _, _, Rw, xb, (_, t) = self._bushing_state(T)
         ra, rb = xb - t[parent], xb - t[child]
         Ja, Jb = J[parent], J[child]  # (bushings, 6, n)
         angular = Jb[:, :3] - Ja[:, :3]
@@ -567,12 +601,14 @@ class Builder:
         energy. The wrenches are summed per body at its origin and mapped by
         one world Jacobian per body (a point's Jacobian is the origin's
         shifted by the point: ``J_lin - [r]x J_ang``). The bodies' transforms
-        ``T`` and Jacobians ``J`` (default: at the state set) may carry a
-        leading axis of poses (then ``v`` must be zero)."""
+        ``T`` and Jacobians ``J`` (:meth:`_element_frames`; default: at the
+        state set) may carry a leading axis of poses (then ``v`` must be
+        zero)."""
         st = self._bushing_stack
         parent, child = st["parent"], st["child"]
-        delta, theta, Rw, xb, (_, t) = self._bushing_state(T)
-        J = self._bushing_jacobians() if J is None else J  # (..., bodies, 6, n)
+        if T is None:
+            T, J = self._element_frames()
+        delta, theta, Rw, xb, (_, t) = self._bushing_state(T)  # J: (..., bodies, 6, n)
         ra, rb = xb - t[..., parent, :], xb - t[..., child, :]  # xb from each body's origin
         f_local = -st["kt"] * delta
         m_local = -_jl_inverse_transpose_times(theta, st["kr"] * theta)

@@ -12,6 +12,7 @@ __all__ = ["Equilibrium", "Statics"]
 _EQUILIBRIUM_TOLERANCE = 1e-9  # N or N m: the reduced force at which Newton stops
 _EQUILIBRIUM_ITERATIONS = 30
 _POSITION_ACCEPT = 1e-9  # m or rad: a Newton correction this small is converged
+_REFRESH_RATIO = 0.5  # the stiffness is recomputed when a step cuts the force by less
 
 
 @dataclass(frozen=True)
@@ -157,7 +158,7 @@ class Statics:
                     break  # the force stopped falling: accepted or raised below
                 K = None  # a kept stiffness went astray: recompute it here
                 continue
-            K = None if error_t > 0.5 * error else K + np.outer(residual - residual_t - K @ x, x) / (x @ x)
+            K = None if error_t > _REFRESH_RATIO * error else K + np.outer(residual - residual_t - K @ x, x) / (x @ x)
             q, S, F, residual, error = trial, S_t, F_t, residual_t, error_t
         if error < floor:
             return q

@@ -57,10 +57,7 @@ class Linearization:
         J0 = self._closure_jacobian()
         lam = np.linalg.lstsq(J0.T, -F0, rcond=None)[0] if J0.size else np.zeros(0)
 
-        def constraint_force():  # J^T lambda0 at the pose set
-            return self._closure_jacobian().T @ lam
-
-        extra = constraint_force if J0.size else None
+        extra = lam if J0.size else None  # adds J(q)^T lambda0 at each pose
         d = S.shape[1]
         if central:
             G = self._static_forces([self._retract(q, sign * step * S[:, i]) for i in range(d) for sign in (1, -1)],
