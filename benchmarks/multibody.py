@@ -5,8 +5,10 @@ Usage: .venv/bin/python benchmarks/multibody.py [--compliance | --energy | --ref
 For each shipped layout and variant it prints the time from layout file to
 linear model, the cost of one dynamics evaluation (generalised forces plus
 constrained accelerations), the wall time of a 3 s nonlinear road-step
-simulation, and the linearisation cost in dynamics evaluations; 2n
-evaluations (n = degrees of freedom) is the finite-difference floor.
+simulation, and the linearisation cost in dynamics evaluations. The
+linearisation differentiates only the stiffness (2d poses, d the mobility;
+damping and inputs are assembled exactly) and evaluates its poses' force
+elements in one batch, so it can cost fewer than 2d evaluations.
 Targets on 2 cores: linearisation under 20 ms (kinematic) and 60 ms
 (compliance), a 3 s simulation under 2 s (kinematic) and 10 s, goal 3 s
 (compliance double wishbone, 25 mm road step).
