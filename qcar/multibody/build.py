@@ -178,7 +178,7 @@ class Builder:
             T.set_translation(np.asarray(at, dtype=float))
             joint.setTransformFromParentBodyNode(T)
             joint.setTransformFromChildBodyNode(T)
-            joint.setName(jname or f"{name}_joint")
+            jname = joint.setName(jname or f"{name}_joint")  # DART's name (getName is slow)
             node.setName(name)
             if joint_type in ("prismatic", "revolute"):
                 joint.setAxis(axis)
@@ -189,12 +189,12 @@ class Builder:
             node.setInertia(dart.dynamics.Inertia(body.mass, np.asarray(body.com, dtype=float),
                                                   body.inertia_matrix))
             self._nodes[name] = node
-            self._joint_types[joint.getName()] = joint_type
+            self._joint_types[jname] = joint_type
             if joint_type in ("spherical", "free"):
                 idx = [joint.getIndexInSkeleton(i) for i in range(joint.getNumDofs())]
                 assert idx == list(range(idx[0], idx[0] + len(idx)))
                 self._rotational_joints.append((joint_type, idx, np.asarray(at, dtype=float)))
-            self._add_coordinates(name, joint_type, joint, axis)
+            self._add_coordinates(name, joint_type, jname, axis)
 
         # The chassis slides vertically on the ground: the paper's body 1.
         add_body("chassis", "prismatic", None, (0.0, 0.0, 0.0), np.array([0.0, 0.0, 1.0]), "chassis_vertical")
@@ -245,7 +245,7 @@ class Builder:
     def _dof_index(self, joint_name: str, i: int) -> int:
         return self._skel.getJoint(joint_name).getIndexInSkeleton(i)
 
-    def _add_coordinates(self, body: str, joint_type: str, joint, axis) -> None:
+    def _add_coordinates(self, body: str, joint_type: str, joint_name: str, axis) -> None:
         number = TABLE_1_BODY_NUMBERS.get(body, 0)
         rot = {0: "phi", 1: "theta", 2: "psi"}
         tra = {0: "x", 1: "y", 2: "z"}
@@ -271,7 +271,7 @@ class Builder:
             while symbol in taken:
                 symbol += "'"
             taken.add(symbol)
-            self.coordinates.append(Coordinate(symbol, body, joint.getName(), i, k))
+            self.coordinates.append(Coordinate(symbol, body, joint_name, i, k))
 
     def _add_bushings(self, joint_name: str, joint) -> None:
         layout = self.layout
