@@ -296,13 +296,14 @@ class Builder:
         integratePositions), exactly ``q`` when ``dq`` is zero.
 
         DART's exponential map of a ball or free joint's rotation vector
-        ``r`` is the series ``I + [r] + [r]^2 / 2`` below ``|r| = 1e-3`` rad,
-        off by ``|r|^3 / 6`` (2e-11 rad at 5e-4 rad), and its logarithm is
-        exact, so integratePositions moves such a joint by that much even at
-        a zero step. That bias stalled the compliance equilibrium with stiff
-        bushings (its Newton correction cancelled by the bias, 1e-2 N left at
-        ``bushing_scale=10``); it is removed by subtracting DART's own zero
-        step, which leaves the first and second order of the step alone."""
+        ``r`` is the series ``I + [r] + [r]^2 / 2`` below ``|r| = 1e-3`` rad
+        (measured with dartpy 6.20), off by ``|r|^3 / 6`` (2e-11 rad at
+        5e-4 rad), and its logarithm is exact, so integratePositions moves
+        such a joint by that much even at a zero step. That bias stalled the
+        compliance equilibrium with stiff bushings (its Newton correction
+        cancelled by the bias, 1e-2 N left at ``bushing_scale=10``); it is
+        removed by subtracting DART's own zero step at ``q``, a constant,
+        which leaves every order of the step alone."""
         skel = self._skel
         skel.setPositions(q)
         skel.setVelocities(np.zeros(self.n))
@@ -412,11 +413,11 @@ class Builder:
 
     def _generalized_forces(self, q, v, u=0.0, w=0.0, spring_preload=None, tyre_preload=None) -> np.ndarray:
         """Applied minus bias forces, ``tau(q, v, u, w) - c(q, v) - g(q)`` (N, N m)."""
+        q, v = np.asarray(q, dtype=float), np.asarray(v, dtype=float)
         self._set(q, v)
         T, J = self._element_frames()
         tau = -np.asarray(self._skel.getCoriolisAndGravityForces())
-        tau += self._strut_and_tyre_forces(np.asarray(q)[None], np.asarray(v)[None], u, w, T[None], J[None],
-                                           spring_preload, tyre_preload)[0]
+        tau += self._strut_and_tyre_forces(q[None], v[None], u, w, T[None], J[None], spring_preload, tyre_preload)[0]
         if self._bushings:
             tau += self._bushing_forces(v, T, J)
         return tau
