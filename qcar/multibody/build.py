@@ -304,15 +304,24 @@ class Builder:
         cancelled by the bias, 1e-2 N left at ``bushing_scale=10``); it is
         removed by subtracting DART's own zero step at ``q``, a constant,
         which leaves every order of the step alone."""
+        return self._retractions(q, [dq])[0]
+
+    def _retractions(self, q, steps) -> list:
+        """:meth:`_retract` of ``q`` along each tangent vector of ``steps``
+        (DART's zero-step bias computed once)."""
         skel = self._skel
+        q = np.asarray(q, dtype=float)
         skel.setPositions(q)
         skel.setVelocities(np.zeros(self.n))
         skel.integratePositions(1.0)
         bias = np.array(skel.getPositions()) - q
-        skel.setPositions(q)
-        skel.setVelocities(dq)
-        skel.integratePositions(1.0)
-        return np.array(skel.getPositions()) - bias
+        moved = []
+        for dq in steps:
+            skel.setPositions(q)
+            skel.setVelocities(dq)
+            skel.integratePositions(1.0)
+            moved.append(np.array(skel.getPositions()) - bias)
+        return moved
 
     def _world_point(self, body: str, local) -> np.ndarray:
         T = self._nodes[body].getTransform().matrix()  # in the world frame
