@@ -538,8 +538,8 @@ class Builder:
         child = np.array([names.index(b["child"]) for b in self._bushings], dtype=int)
         self._bushing_stack = {
             "parent": parent, "child": child, "parent_of": incidence(parent), "child_of": incidence(child),
-            **{key: np.array([b[key] for b in self._bushings], dtype=float).reshape((-1, 3, 3) if key == "R" else (-1, 3))
-               for key in ("point", "R", "kt", "kr", "ct", "cr")},
+            **{key: np.array([b[key] for b in self._bushings], dtype=float)
+               .reshape((-1, 3, 3) if key == "R" else (-1, 3)) for key in ("point", "R", "kt", "kr", "ct", "cr")},
         }
         a = np.array([names.index(c[0]) for c in self._closures], dtype=int)
         b = np.array([names.index(c[1]) for c in self._closures], dtype=int)

@@ -60,12 +60,13 @@ class Linearization:
         extra = lam if J0.size else None  # adds J(q)^T lambda0 at each pose
         d = S.shape[1]
         if central:
-            G = self._static_forces(self._retractions(q, [sign * step * S[:, i] for i in range(d) for sign in (1, -1)]),
-                                    extra)
+            steps = [sign * step * S[:, i] for i in range(d) for sign in (1, -1)]
+            G = self._static_forces(self._retractions(q, steps), extra)
             columns = -(G[0::2] - G[1::2]) / (2 * step)
         else:
             G0 = F0 + (J0.T @ lam if J0.size else 0.0)
-            columns = -(self._static_forces(self._retractions(q, [step * S[:, i] for i in range(d)]), extra) - G0) / step
+            G = self._static_forces(self._retractions(q, [step * S[:, i] for i in range(d)]), extra)
+            columns = -(G - G0) / step
         return S.T @ columns.T
 
     def _tangent_stiffness(self, q, S, F0) -> np.ndarray:
