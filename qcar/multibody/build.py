@@ -426,7 +426,7 @@ class Builder:
         self._set(q, v)
         T, J = self._element_frames()
         tau = -np.asarray(self._skel.getCoriolisAndGravityForces())
-        tau += self._strut_and_tyre_forces(q[None], v[None], u, w, T[None], J[None], spring_preload, tyre_preload)[0]
+        tau += self._strut_and_tyre_forces(q, v, u, w, T, J, spring_preload, tyre_preload)
         if self._bushings:
             tau += self._bushing_forces(v, T, J)
         return tau
@@ -437,48 +437,50 @@ class Builder:
         lam`` if ``lam`` is given. DART is queried pose by pose, the force
         elements' arithmetic done once for all (finite differences call
         this)."""
+        closures = lam is not None and bool(self._closures)
         bias, transforms, jacobians = [], [], []
         for q in poses:
             self._set(q)
             bias.append(self._skel.getCoriolisAndGravityForces())
-            T, J = self._element_frames()
+            T, J = self._element_frames(closures)
             transforms.append(T)
             jacobians.append(J)
         Q, T, J = np.array(poses, dtype=float), np.array(transforms), np.array(jacobians)
         F = -np.array(bias) + self._strut_and_tyre_forces(Q, np.zeros_like(Q), 0.0, 0.0, T, J)
         if self._bushings:
             F += self._bushing_forces(np.zeros(self.n), T, J)
-        if lam is not None and self._closures:
+        if closures:
             F += self._closure_forces(lam, T, J)
         return F
 
     def _strut_and_tyre_forces(self, Q, V, u, w, T, J, spring_preload=None, tyre_preload=None) -> np.ndarray:
         """The strut's and the tyre's generalised forces at positions and
-        velocities ``Q, V`` (rows: poses) with the element bodies' frames
-        ``T, J`` (:meth:`_element_frames`, one per pose)."""
+        velocities ``Q, V`` with the element bodies' frames ``T, J``
+        (:meth:`_element_frames`); all four may carry a leading axis of
+        poses."""
         eq = self._equilibrium
         fs0 = eq.spring_preload if spring_preload is None else spring_preload
         ft0 = eq.tyre_preload if tyre_preload is None else tyre_preload
         layout = self.layout
         F = np.zeros(Q.shape)
         # strut: spring, damper and actuator along the slide; positive extends
-        F[:, self._slide] = fs0 - layout.strut.spring_stiffness * Q[:, self._slide] \
-            - layout.strut.damping * V[:, self._slide] + u
+        F[..., self._slide] = fs0 - layout.strut.spring_stiffness * Q[..., self._slide] \
+            - layout.strut.damping * V[..., self._slide] + u
         # tyre: vertical, at the contact point under the wheel centre (its
         # Jacobian the body origin's shifted by the point: J_lin - [r]x J_ang)
-        Tt, Jt = T[:, self._tyre_index], J[:, self._tyre_index]
-        r = Tt[:, :3, :3] @ self._contact  # the contact point from the body origin
-        z_contact = r[:, 2] + Tt[:, 2, 3]
-        Jz = Jt[:, 5] - (r[:, 0, None] * Jt[:, 1] - r[:, 1, None] * Jt[:, 0])
+        Tt, Jt = T[..., self._tyre_index, :, :], J[..., self._tyre_index, :, :]
+        r = Tt[..., :3, :3] @ self._contact  # the contact point from the body origin
+        z_contact = r[..., 2] + Tt[..., 2, 3]
+        Jz = Jt[..., 5, :] - (r[..., 0, None] * Jt[..., 1, :] - r[..., 1, None] * Jt[..., 0, :])
         force = ft0 + layout.tyre.stiffness * (w - (z_contact - self._contact[2]))
-        return F + Jz * force[:, None]
+        return F + Jz * force[..., None]
 
     def _closure_forces(self, lam, T, J) -> np.ndarray:
         """``J_c^T lam``, the loop closures' constraint forces for multipliers
         ``lam`` (three per closing joint, N) with ``J_c`` the closure
         Jacobian (:meth:`_closure_jacobian`: the point on body ``a`` minus
         the point on body ``b``), from the element bodies' frames ``T, J``
-        (:meth:`_element_frames`, leading axes allowed)."""
+        (:meth:`_element_frames` with ``closures``, leading axes allowed)."""
         cs = self._closure_stack
         R = T[..., :3, :3]
         ra = np.einsum("...kij,kj->...ki", R[..., cs["a"], :, :], cs["point"])
@@ -523,8 +525,11 @@ class Builder:
         (one array per quantity, one row per element) for the batched
         arithmetic of :meth:`_bushing_forces` and :meth:`_closure_forces`."""
         names: list[str] = []
-        for body in [n for b in self._bushings for n in (b["parent"], b["child"])] \
-                + [n for a, b, _, _ in self._closures for n in (a, b)] + [self.layout.tyre.body]:
+        for body in [n for b in self._bushings for n in (b["parent"], b["child"])] + [self.layout.tyre.body]:
+            if body not in names:
+                names.append(body)
+        self._force_bodies = len(names)  # the first bodies: those of the bushings and the tyre
+        for body in [n for a, b, _, _ in self._closures for n in (a, b)]:
             if body not in names:
                 names.append(body)
         self._element_nodes = [self._nodes[n] for n in names]
@@ -546,12 +551,13 @@ class Builder:
         self._closure_stack = {"a": a, "b": b, "a_of": incidence(a), "b_of": incidence(b),
                                "point": np.array([c[2] for c in self._closures], dtype=float).reshape(-1, 3)}
 
-    def _element_frames(self) -> tuple[np.ndarray, np.ndarray]:
+    def _element_frames(self, closures: bool = False) -> tuple[np.ndarray, np.ndarray]:
         """World transforms (4 x 4) and world Jacobians (6 x n, angular rows
-        first, at the body origin) of the bodies in ``self._element_nodes``,
-        at the state set."""
+        first, at the body origin) of the bodies in ``self._element_nodes``
+        at the state set: those of the bushings and the tyre, and with
+        ``closures`` those of the loop closures too."""
         skel = self._skel
-        nodes = self._element_nodes
+        nodes = self._element_nodes if closures else self._element_nodes[:self._force_bodies]
         return (np.array([node.getTransform().matrix() for node in nodes]),
                 np.array([skel.getWorldJacobian(node) for node in nodes]))
 
@@ -631,6 +637,7 @@ class Builder:
             m_local = m_local - st["cr"] * np.einsum("kji,kj->ki", Rw, omega)
         force = np.einsum("...kij,...kj->...ki", Rw, f_local)
         torque = np.einsum("...kij,...kj->...ki", Rw, m_local)
-        W = (st["child_of"] @ np.concatenate([torque + _cross(rb, force), force], axis=-1)
-             - st["parent_of"] @ np.concatenate([torque + _cross(ra, force), force], axis=-1))
+        bodies = J.shape[-3]  # the frames read: the bushings' first
+        W = (st["child_of"][:bodies] @ np.concatenate([torque + _cross(rb, force), force], axis=-1)
+             - st["parent_of"][:bodies] @ np.concatenate([torque + _cross(ra, force), force], axis=-1))
         return np.einsum("...bin,...bi->...n", J, W)
