@@ -209,6 +209,86 @@ def test_forces_are_the_gradient_of_the_potential(name):
     assert_allclose(-gradient, forces, rtol=0, atol=1e-8 * np.max(np.abs(forces)))
 
 
+def bushing_forces_one_by_one(car, v):
+    """The bushings' generalised forces computed bushing by bushing with DART's
+    own point Jacobians (the formulas of QuarterCar's docstrings, written out
+    independently of its stacked implementation)."""
+    from qcar.multibody.build import _log_so3, _so3_jr_inverse
+
+    skel, total = car.skeleton, np.zeros(car.n)
+    for b in car._bushings:
+        na, nb = car._nodes[b["parent"]], car._nodes[b["child"]]
+        Ta, Tb = na.getWorldTransform(), nb.getWorldTransform()
+        Ra, ta, Rb = Ta.rotation(), Ta.translation(), Tb.rotation()
+        Rw = Ra @ b["R"]
+        xa, xb = Ra @ b["point"] + ta, Rb @ b["point"] + Tb.translation()
+        delta, theta = Rw.T @ (xb - xa), _log_so3(Rw.T @ Rb @ b["R"])
+        Jrel = skel.getWorldJacobian(nb, b["point"]) - skel.getWorldJacobian(na, Ra.T @ (xb - ta))
+        rel = Jrel @ v
+        force = Rw @ (-b["kt"] * delta - b["ct"] * (Rw.T @ rel[3:]))
+        torque = Rw @ (-_so3_jr_inverse(-theta).T @ (b["kr"] * theta) - b["cr"] * (Rw.T @ rel[:3]))
+        total += Jrel.T @ np.concatenate([torque, force])
+    return total
+
+
+@pytest.mark.parametrize("name", ["double_wishbone", "macpherson"])
+def test_stacked_bushing_forces_match_dart_point_jacobians(name):
+    # Reference: an independent computation, bushing by bushing with DART's point
+    # Jacobians, off the design pose and moving (damping included); to rounding.
+    car = qcar.QuarterCar(name, "compliance")
+    rng = np.random.default_rng(6)
+    q = car._retract(car.equilibrium().q, 0.02 * rng.standard_normal(car.n))
+    v = rng.standard_normal(car.n)
+    car._set(q, v)
+    expected = bushing_forces_one_by_one(car, v)
+    assert_allclose(car._bushing_forces(v), expected, rtol=0, atol=1e-12 * np.max(np.abs(expected)))
+
+
+def test_forces_at_many_poses_match_one_by_one(compliant):
+    # Reference: _generalized_forces pose by pose (the batched bushing arithmetic
+    # of _static_forces must give the same rows, to rounding).
+    car = compliant
+    rng = np.random.default_rng(7)
+    poses = [car._retract(car.equilibrium().q, 0.01 * rng.standard_normal(car.n)) for _ in range(4)]
+    expected = np.array([car._generalized_forces(q, np.zeros(car.n)) for q in poses])
+    assert_allclose(car._static_forces(poses), expected, rtol=0, atol=1e-12 * np.max(np.abs(expected)))
+
+
+def test_closure_forces_match_the_closure_jacobian(compliant):
+    # Reference: constraints' closure Jacobian from DART's point Jacobians: the batched
+    # constraint forces of _static_forces must be J(q)^T lambda, to rounding.
+    car = compliant
+    rng = np.random.default_rng(8)
+    poses = [car._retract(car.equilibrium().q, 0.01 * rng.standard_normal(car.n)) for _ in range(3)]
+    lam = 100.0 * rng.standard_normal(3 * len(car._closures))
+    expected = []
+    for q in poses:
+        car._set(q)
+        expected.append(car._closure_jacobian().T @ lam)
+    expected = np.array(expected)
+    ours = car._static_forces(poses, lam) - car._static_forces(poses)
+    assert_allclose(ours, expected, rtol=0, atol=1e-11 * np.max(np.abs(expected)))
+
+
+@pytest.mark.parametrize("name, variant", [("double_wishbone", "compliance"), ("macpherson", "compliance"),
+                                           ("double_wishbone", "kinematic")])
+def test_damping_and_input_matrices_match_central_differences(name, variant):
+    # Reference: central differences of the generalised forces in the velocities and in
+    # u and w (an independent computation); the forces are linear in v at rest, u and w.
+    car = qcar.QuarterCar(name, variant)
+    m = car.matrices()
+    q, S, zeros = car.equilibrium().q, m.S, np.zeros(car.n)
+    h = 1e-3  # m/s: the forces are linear in v, so any step gives the same difference
+    C = S.T @ np.column_stack([-(car._generalized_forces(q, h * s) - car._generalized_forces(q, -h * s)) / (2 * h)
+                               for s in S.T])
+    F0 = car._generalized_forces(q, zeros)
+    b_u = S.T @ (car._generalized_forces(q, zeros, u=1.0) - F0)
+    b_w = S.T @ (car._generalized_forces(q, zeros, w=1e-3) - F0) / 1e-3
+    assert_allclose(m.C, C, rtol=0, atol=1e-9 * np.max(np.abs(C)))
+    assert_allclose(m.b_u, b_u, rtol=0, atol=1e-9 * np.max(np.abs(b_u)))
+    assert_allclose(m.b_w, b_w, rtol=0, atol=1e-9 * np.max(np.abs(b_w)))
+
+
 def test_compliance_at_rest_stays_at_equilibrium(compliant):
     # Reference: static equilibrium: nothing moves (drift <= 1e-9 m over 3 s).
     sim = compliant.simulate(np.linspace(0.0, 3.0, 31))
@@ -290,6 +370,25 @@ def test_compliance_equilibrium_converges_or_raises(monkeypatch):
     with pytest.raises(RuntimeError, match="compliance equilibrium did not converge"):
         car.equilibrium()
     assert car._equilibrium is None
+
+
+@pytest.mark.parametrize("scale", [10, 100])
+def test_stiff_compliance_equilibrium_reaches_the_tolerance(scale):
+    # Reference: the issue's target, the reduced force to 1e-9 N (or 1e-15 m times the
+    # stiffest spring), reached rather than accepted as stalled (it stalled at 1e-2 N).
+    car = qcar.QuarterCar("double_wishbone", "compliance", bushing_scale=scale)
+    stiffest = max(float(np.max(b["kt"])) for b in car._bushings)
+    assert car.equilibrium().force_residual < max(1e-9, 1e-15 * stiffest)
+
+
+def test_retraction_by_a_zero_step_is_the_identity(compliant):
+    # Reference: a retraction's definition, R(q, 0) = q; DART's integratePositions
+    # alone moves rotation vectors below 1e-3 rad by |r|^3 / 6.
+    car = compliant
+    q = car.equilibrium().q.copy()
+    for _, idx, _ in car._rotational_joints:
+        q[idx[0]:idx[0] + 3] = [4e-4, -2e-4, 1e-4]  # below DART's series threshold
+    assert_allclose(car._retract(q, np.zeros(car.n)), q, rtol=0, atol=1e-17)
 
 
 def test_v0_must_satisfy_the_loop_closures(cars):

@@ -107,6 +107,40 @@ def _log_so3(R: np.ndarray) -> np.ndarray:
     return angle / (2.0 * sin) * w
 
 
+#: The Levi-Civita symbol: ``cross(a, b)_i = eps_ijk a_j b_k`` (np.cross is
+#: slow on stacks of a few vectors).
+_EPS = np.zeros((3, 3, 3))
+_EPS[0, 1, 2] = _EPS[1, 2, 0] = _EPS[2, 0, 1] = 1.0
+_EPS[0, 2, 1] = _EPS[2, 1, 0] = _EPS[1, 0, 2] = -1.0
+
+
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Cross products along the last axis of two stacks ``(..., 3)``."""
+    return np.einsum("ijk,...j,...k->...i", _EPS, a, b)
+
+
+def _log_so3_stack(R: np.ndarray) -> np.ndarray:
+    """:func:`_log_so3` of a stack of rotation matrices ``(..., 3, 3)``."""
+    w = np.einsum("ijk,...kj->...i", _EPS, R)  # R21 - R12, R02 - R20, R10 - R01
+    sin = 0.5 * np.sqrt(np.einsum("...i,...i->...", w, w))
+    cos = 0.5 * (np.einsum("...ii->...", R) - 1.0)
+    small = sin < 1e-12
+    factor = np.where(small, 0.5, np.arctan2(sin, cos) / (2.0 * np.where(small, 1.0, sin)))
+    return factor[..., None] * w
+
+
+def _jl_inverse_transpose_times(r: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """``Jr(-r)^-T y`` (= ``Jl(r)^-T y``, :func:`_so3_jr_inverse`) for stacks
+    ``(..., 3)`` of rotation vectors ``r`` and vectors ``y``:
+    ``y + r x y / 2 + c r x (r x y)``."""
+    angle = np.sqrt(np.einsum("...i,...i->...", r, r))
+    small = angle < 1e-6
+    a = np.where(small, 1.0, angle)
+    c = np.where(small, 1.0 / 12.0, 1.0 / a**2 - (1.0 + np.cos(a)) / (2.0 * a * np.sin(a)))
+    ry = _cross(r, y)
+    return y + 0.5 * ry + c[..., None] * _cross(r, ry)
+
+
 class Builder:
     """Skeleton, coordinates, state access and force elements of a :class:`QuarterCar`."""
 
@@ -144,7 +178,7 @@ class Builder:
             T.set_translation(np.asarray(at, dtype=float))
             joint.setTransformFromParentBodyNode(T)
             joint.setTransformFromChildBodyNode(T)
-            joint.setName(jname or f"{name}_joint")
+            jname = joint.setName(jname or f"{name}_joint")  # DART's name (getName is slow)
             node.setName(name)
             if joint_type in ("prismatic", "revolute"):
                 joint.setAxis(axis)
@@ -155,12 +189,12 @@ class Builder:
             node.setInertia(dart.dynamics.Inertia(body.mass, np.asarray(body.com, dtype=float),
                                                   body.inertia_matrix))
             self._nodes[name] = node
-            self._joint_types[joint.getName()] = joint_type
+            self._joint_types[jname] = joint_type
             if joint_type in ("spherical", "free"):
                 idx = [joint.getIndexInSkeleton(i) for i in range(joint.getNumDofs())]
                 assert idx == list(range(idx[0], idx[0] + len(idx)))
                 self._rotational_joints.append((joint_type, idx, np.asarray(at, dtype=float)))
-            self._add_coordinates(name, joint_type, joint, axis)
+            self._add_coordinates(name, joint_type, jname, axis)
 
         # The chassis slides vertically on the ground: the paper's body 1.
         add_body("chassis", "prismatic", None, (0.0, 0.0, 0.0), np.array([0.0, 0.0, 1.0]), "chassis_vertical")
@@ -205,12 +239,13 @@ class Builder:
         self._tyre_node = self._nodes[layout.tyre.body]
         self.n = skel.getNumDofs()
         self.q_design = np.zeros(self.n)
+        self._prepare_elements()
         self._check_mobility()
 
     def _dof_index(self, joint_name: str, i: int) -> int:
         return self._skel.getJoint(joint_name).getIndexInSkeleton(i)
 
-    def _add_coordinates(self, body: str, joint_type: str, joint, axis) -> None:
+    def _add_coordinates(self, body: str, joint_type: str, joint_name: str, axis) -> None:
         number = TABLE_1_BODY_NUMBERS.get(body, 0)
         rot = {0: "phi", 1: "theta", 2: "psi"}
         tra = {0: "x", 1: "y", 2: "z"}
@@ -236,7 +271,7 @@ class Builder:
             while symbol in taken:
                 symbol += "'"
             taken.add(symbol)
-            self.coordinates.append(Coordinate(symbol, body, joint.getName(), i, k))
+            self.coordinates.append(Coordinate(symbol, body, joint_name, i, k))
 
     def _add_bushings(self, joint_name: str, joint) -> None:
         layout = self.layout
@@ -257,15 +292,40 @@ class Builder:
         self._skel.setVelocities(np.zeros(self.n) if v is None else v)
 
     def _retract(self, q, dq) -> np.ndarray:
-        """``q`` moved along the tangent vector ``dq`` (DART's integratePositions)."""
-        self._skel.setPositions(q)
-        self._skel.setVelocities(dq)
-        self._skel.integratePositions(1.0)
-        return np.array(self._skel.getPositions())
+        """``q`` moved along the tangent vector ``dq`` (DART's
+        integratePositions), exactly ``q`` when ``dq`` is zero.
+
+        DART's exponential map of a ball or free joint's rotation vector
+        ``r`` is the series ``I + [r] + [r]^2 / 2`` below ``|r| = 1e-3`` rad
+        (measured with dartpy 6.20), off by ``|r|^3 / 6`` (2e-11 rad at
+        5e-4 rad), and its logarithm is exact, so integratePositions moves
+        such a joint by that much even at a zero step. That bias stalled the
+        compliance equilibrium with stiff bushings (its Newton correction
+        cancelled by the bias, 1e-2 N left at ``bushing_scale=10``); it is
+        removed by subtracting DART's own zero step at ``q``, a constant,
+        which leaves every order of the step alone."""
+        return self._retractions(q, [dq])[0]
+
+    def _retractions(self, q, steps) -> list:
+        """:meth:`_retract` of ``q`` along each tangent vector of ``steps``
+        (DART's zero-step bias computed once)."""
+        skel = self._skel
+        q = np.asarray(q, dtype=float)
+        skel.setPositions(q)
+        skel.setVelocities(np.zeros(self.n))
+        skel.integratePositions(1.0)
+        bias = np.array(skel.getPositions()) - q
+        moved = []
+        for dq in steps:
+            skel.setPositions(q)
+            skel.setVelocities(dq)
+            skel.integratePositions(1.0)
+            moved.append(np.array(skel.getPositions()) - bias)
+        return moved
 
     def _world_point(self, body: str, local) -> np.ndarray:
-        T = self._nodes[body].getWorldTransform()
-        return T.rotation() @ local + T.translation()
+        T = self._nodes[body].getTransform().matrix()  # in the world frame
+        return T[:3, :3] @ local + T[:3, 3]
 
     def world_point(self, body: str, point, q=None) -> np.ndarray:
         """World position (m) of a point given in layout coordinates at the
@@ -362,23 +422,73 @@ class Builder:
 
     def _generalized_forces(self, q, v, u=0.0, w=0.0, spring_preload=None, tyre_preload=None) -> np.ndarray:
         """Applied minus bias forces, ``tau(q, v, u, w) - c(q, v) - g(q)`` (N, N m)."""
-        skel = self._skel
+        q, v = np.asarray(q, dtype=float), np.asarray(v, dtype=float)
         self._set(q, v)
+        T, J = self._element_frames()
+        tau = -np.asarray(self._skel.getCoriolisAndGravityForces())
+        tau += self._strut_and_tyre_forces(q, v, u, w, T, J, spring_preload, tyre_preload)
+        if self._bushings:
+            tau += self._bushing_forces(v, T, J)
+        return tau
+
+    def _static_forces(self, poses, lam=None) -> np.ndarray:
+        """``_generalized_forces(q, 0)`` at each of the positions ``poses``,
+        one row each, plus the loop closures' constraint forces ``J(q)^T
+        lam`` if ``lam`` is given. DART is queried pose by pose, the force
+        elements' arithmetic done once for all (finite differences call
+        this)."""
+        closures = lam is not None and bool(self._closures)
+        bias, transforms, jacobians = [], [], []
+        for q in poses:
+            self._set(q)
+            bias.append(self._skel.getCoriolisAndGravityForces())
+            T, J = self._element_frames(closures)
+            transforms.append(T)
+            jacobians.append(J)
+        Q, T, J = np.array(poses, dtype=float), np.array(transforms), np.array(jacobians)
+        F = -np.array(bias) + self._strut_and_tyre_forces(Q, np.zeros_like(Q), 0.0, 0.0, T, J)
+        if self._bushings:
+            F += self._bushing_forces(np.zeros(self.n), T, J)
+        if closures:
+            F += self._closure_forces(lam, T, J)
+        return F
+
+    def _strut_and_tyre_forces(self, Q, V, u, w, T, J, spring_preload=None, tyre_preload=None) -> np.ndarray:
+        """The strut's and the tyre's generalised forces at positions and
+        velocities ``Q, V`` with the element bodies' frames ``T, J``
+        (:meth:`_element_frames`); all four may carry a leading axis of
+        poses."""
         eq = self._equilibrium
         fs0 = eq.spring_preload if spring_preload is None else spring_preload
         ft0 = eq.tyre_preload if tyre_preload is None else tyre_preload
         layout = self.layout
-        tau = -np.asarray(skel.getCoriolisAndGravityForces())
+        F = np.zeros(Q.shape)
         # strut: spring, damper and actuator along the slide; positive extends
-        tau[self._slide] += fs0 - layout.strut.spring_stiffness * q[self._slide] \
-            - layout.strut.damping * v[self._slide] + u
-        # tyre: vertical, at the contact point under the wheel centre
-        Jc = skel.getLinearJacobian(self._tyre_node, self._contact)
-        z_contact = self._world_point(layout.tyre.body, self._contact)[2]
-        tau += Jc[2] * (ft0 + layout.tyre.stiffness * (w - (z_contact - self._contact[2])))
-        for b in self._bushings:
-            tau += self._bushing_force(b, v)
-        return tau
+        F[..., self._slide] = fs0 - layout.strut.spring_stiffness * Q[..., self._slide] \
+            - layout.strut.damping * V[..., self._slide] + u
+        # tyre: vertical, at the contact point under the wheel centre (its
+        # Jacobian the body origin's shifted by the point: J_lin - [r]x J_ang)
+        Tt, Jt = T[..., self._tyre_index, :, :], J[..., self._tyre_index, :, :]
+        r = Tt[..., :3, :3] @ self._contact  # the contact point from the body origin
+        z_contact = r[..., 2] + Tt[..., 2, 3]
+        Jz = Jt[..., 5, :] - (r[..., 0, None] * Jt[..., 1, :] - r[..., 1, None] * Jt[..., 0, :])
+        force = ft0 + layout.tyre.stiffness * (w - (z_contact - self._contact[2]))
+        return F + Jz * force[..., None]
+
+    def _closure_forces(self, lam, T, J) -> np.ndarray:
+        """``J_c^T lam``, the loop closures' constraint forces for multipliers
+        ``lam`` (three per closing joint, N) with ``J_c`` the closure
+        Jacobian (:meth:`_closure_jacobian`: the point on body ``a`` minus
+        the point on body ``b``), from the element bodies' frames ``T, J``
+        (:meth:`_element_frames` with ``closures``, leading axes allowed)."""
+        cs = self._closure_stack
+        R = T[..., :3, :3]
+        ra = np.einsum("...kij,kj->...ki", R[..., cs["a"], :, :], cs["point"])
+        rb = np.einsum("...kij,kj->...ki", R[..., cs["b"], :, :], cs["point"])
+        lam = np.broadcast_to(np.reshape(lam, (-1, 3)), ra.shape)
+        W = (cs["a_of"] @ np.concatenate([_cross(ra, lam), lam], axis=-1)
+             - cs["b_of"] @ np.concatenate([_cross(rb, lam), lam], axis=-1))
+        return np.einsum("...bin,...bi->...n", J, W)
 
     def energy(self, q, v, w: float = 0.0) -> tuple[float, float]:
         """Kinetic and potential energy (J) at positions ``q`` and velocities
@@ -403,39 +513,131 @@ class Builder:
         potential += -eq.tyre_preload * dz + 0.5 * layout.tyre.stiffness * (dz - w) ** 2
         for node in self._nodes.values():
             potential += node.getMass() * GRAVITY * float(np.asarray(node.getCOM())[2])
-        for b in self._bushings:
-            delta, theta, _, _ = self._bushing_deflection(b)
-            potential += 0.5 * float(delta @ (b["kt"] * delta) + theta @ (b["kr"] * theta))
+        if self._bushings:
+            st = self._bushing_stack
+            delta, theta, _, _, _ = self._bushing_state()
+            potential += 0.5 * float(np.sum(delta * st["kt"] * delta) + np.sum(theta * st["kr"] * theta))
         return kinetic, potential
 
-    def _bushing_deflection(self, b):
-        """Translation ``delta`` (m) and rotation vector ``theta`` (rad) of a
-        bushing in its own frame, that frame in world axes, and the child's
-        bushing point in the parent's body frame."""
-        Ta, Tb = self._nodes[b["parent"]].getWorldTransform(), self._nodes[b["child"]].getWorldTransform()
-        Ra, ta, Rb = Ta.rotation(), Ta.translation(), Tb.rotation()
-        Rw = Ra @ b["R"]  # bushing frame, carried by the parent
-        xa = Ra @ b["point"] + ta
-        xb = Rb @ b["point"] + Tb.translation()
-        return Rw.T @ (xb - xa), _log_so3(Rw.T @ Rb @ b["R"]), Rw, Ra.T @ (xb - ta)
+    def _prepare_elements(self) -> None:
+        """List the bodies whose frames the force elements read (bushings,
+        loop closures, tyre) and stack the bushings' and the closures' data
+        (one array per quantity, one row per element) for the batched
+        arithmetic of :meth:`_bushing_forces` and :meth:`_closure_forces`."""
+        names: list[str] = []
+        for body in [n for b in self._bushings for n in (b["parent"], b["child"])] + [self.layout.tyre.body]:
+            if body not in names:
+                names.append(body)
+        self._force_bodies = len(names)  # the first bodies: those of the bushings and the tyre
+        for body in [n for a, b, _, _ in self._closures for n in (a, b)]:
+            if body not in names:
+                names.append(body)
+        self._element_nodes = [self._nodes[n] for n in names]
+        self._tyre_index = names.index(self.layout.tyre.body)
+        bodies = np.arange(len(names))[:, None]
 
-    def _bushing_force(self, b, v) -> np.ndarray:
-        """The bushing's generalised force, the exact gradient of its
-        potential (:meth:`energy`) plus its damping.
+        def incidence(index):  # (bodies, elements): which body each element acts on
+            return (bodies == index).astype(float)
 
-        The force acts on the child at its point ``xb`` and on the parent at
-        the parent-fixed point coinciding with ``xb``; the elastic torque is
-        ``-Jl(theta)^-T Kr theta`` (``Jl`` the left Jacobian of SO(3)), which
-        equals the usual ``-Kr theta`` to first order. Both make the bushing
-        conservative, so that the undamped model keeps its energy.
-        """
+        parent = np.array([names.index(b["parent"]) for b in self._bushings], dtype=int)
+        child = np.array([names.index(b["child"]) for b in self._bushings], dtype=int)
+        self._bushing_stack = {
+            "parent": parent, "child": child, "parent_of": incidence(parent), "child_of": incidence(child),
+            **{key: np.array([b[key] for b in self._bushings], dtype=float)
+               .reshape((-1, 3, 3) if key == "R" else (-1, 3)) for key in ("point", "R", "kt", "kr", "ct", "cr")},
+        }
+        a = np.array([names.index(c[0]) for c in self._closures], dtype=int)
+        b = np.array([names.index(c[1]) for c in self._closures], dtype=int)
+        self._closure_stack = {"a": a, "b": b, "a_of": incidence(a), "b_of": incidence(b),
+                               "point": np.array([c[2] for c in self._closures], dtype=float).reshape(-1, 3)}
+
+    def _element_frames(self, closures: bool = False) -> tuple[np.ndarray, np.ndarray]:
+        """World transforms (4 x 4) and world Jacobians (6 x n, angular rows
+        first, at the body origin) of the bodies in ``self._element_nodes``
+        at the state set: those of the bushings and the tyre, and with
+        ``closures`` those of the loop closures too."""
         skel = self._skel
-        na, nb = self._nodes[b["parent"]], self._nodes[b["child"]]
-        delta, theta, Rw, at_b = self._bushing_deflection(b)  # at_b: xb in the parent's body frame
-        Ja, Jb = skel.getWorldJacobian(na, at_b), skel.getWorldJacobian(nb, b["point"])
-        rel = (Jb - Ja) @ v
-        omega, vel = Rw.T @ rel[:3], Rw.T @ rel[3:]
-        force = Rw @ (-b["kt"] * delta - b["ct"] * vel)
-        torque = Rw @ (-_so3_jr_inverse(-theta).T @ (b["kr"] * theta) - b["cr"] * omega)
-        wrench = np.concatenate([torque, force])
-        return (Jb - Ja).T @ wrench
+        nodes = self._element_nodes if closures else self._element_nodes[:self._force_bodies]
+        return (np.array([node.getTransform().matrix() for node in nodes]),
+                np.array([skel.getWorldJacobian(node) for node in nodes]))
+
+    def _bushing_state(self, T=None):
+        """Every bushing's translation ``delta`` (m) and rotation vector
+        ``theta`` (rad) in its own frame, that frame ``Rw`` in world axes
+        (carried by the parent) and the child's bushing point ``xb`` in world
+        coordinates, stacked one row per bushing; and the world transforms
+        ``(R, t)`` of the bodies in ``self._element_nodes``. ``T`` (default:
+        :meth:`_element_frames`) may carry leading axes (poses), which every
+        result then carries too."""
+        st = self._bushing_stack
+        T = self._element_frames()[0] if T is None else T
+        R, t = T[..., :3, :3], T[..., :3, 3]
+        Ra, Rb = R[..., st["parent"], :, :], R[..., st["child"], :, :]
+        Rw = Ra @ st["R"]
+        xa = np.einsum("...kij,kj->...ki", Ra, st["point"]) + t[..., st["parent"], :]
+        xb = np.einsum("...kij,kj->...ki", Rb, st["point"]) + t[..., st["child"], :]
+        delta = np.einsum("...kji,...kj->...ki", Rw, xb - xa)
+        theta = _log_so3_stack(np.swapaxes(Rw, -1, -2) @ Rb @ st["R"])
+        return delta, theta, Rw, xb, (R, t)
+
+    def _damping_matrix(self, q) -> np.ndarray:
+        """``D = -d tau / d v`` (N s/m, N m s/rad) at positions ``q``: the
+        strut damper and the bushings' dampers, which are linear in the
+        velocities (the Coriolis forces are quadratic and add nothing at rest).
+        Each bushing adds ``Jrel^T blockdiag(Rw Cr Rw^T, Rw Ct Rw^T) Jrel``,
+        ``Jrel`` the relative point Jacobian of :meth:`_bushing_forces`."""
+        self._set(q)
+        D = np.zeros((self.n, self.n))
+        D[self._slide, self._slide] = self.layout.strut.damping
+        if not self._bushings:
+            return D
+        st = self._bushing_stack
+        parent, child = st["parent"], st["child"]
+        T, J = self._element_frames()
+        _, _, Rw, xb, (_, t) = self._bushing_state(T)
+        ra, rb = xb - t[parent], xb - t[child]
+        Ja, Jb = J[parent], J[child]  # (bushings, 6, n)
+        angular = Jb[:, :3] - Ja[:, :3]
+        linear = (Jb[:, 3:] - np.einsum("ijk,bj,bkn->bin", _EPS, rb, Jb[:, :3])
+                  - Ja[:, 3:] + np.einsum("ijk,bj,bkn->bin", _EPS, ra, Ja[:, :3]))
+        for Jrel, c in ((angular, st["cr"]), (linear, st["ct"])):
+            local = np.einsum("bji,bjn->bin", Rw, Jrel)  # the bushing frame's axes
+            D += np.einsum("bin,bi,bim->nm", local, c, local)
+        return D
+
+    def _bushing_forces(self, v, T=None, J=None) -> np.ndarray:
+        """The bushings' generalised force, the exact gradient of their
+        potential (:meth:`energy`) plus their damping.
+
+        Each bushing's force acts on the child at its point ``xb`` and on the
+        parent at the parent-fixed point coinciding with ``xb``; the elastic
+        torque is ``-Jl(theta)^-T Kr theta`` (``Jl`` the left Jacobian of
+        SO(3)), which equals the usual ``-Kr theta`` to first order. Both make
+        the bushings conservative, so that the undamped model keeps its
+        energy. The wrenches are summed per body at its origin and mapped by
+        one world Jacobian per body (a point's Jacobian is the origin's
+        shifted by the point: ``J_lin - [r]x J_ang``). The bodies' transforms
+        ``T`` and Jacobians ``J`` (:meth:`_element_frames`; default: at the
+        state set) may carry a leading axis of poses (then ``v`` must be
+        zero)."""
+        st = self._bushing_stack
+        parent, child = st["parent"], st["child"]
+        if T is None:
+            T, J = self._element_frames()
+        delta, theta, Rw, xb, (_, t) = self._bushing_state(T)  # J: (..., bodies, 6, n)
+        ra, rb = xb - t[..., parent, :], xb - t[..., child, :]  # xb from each body's origin
+        f_local = -st["kt"] * delta
+        m_local = -_jl_inverse_transpose_times(theta, st["kr"] * theta)
+        if v.any():
+            twist = J @ v  # (bodies, 6): angular velocity, velocity of the origin
+            wa, wb = twist[parent, :3], twist[child, :3]
+            omega = wb - wa
+            vel = twist[child, 3:] + _cross(wb, rb) - twist[parent, 3:] - _cross(wa, ra)
+            f_local = f_local - st["ct"] * np.einsum("kji,kj->ki", Rw, vel)
+            m_local = m_local - st["cr"] * np.einsum("kji,kj->ki", Rw, omega)
+        force = np.einsum("...kij,...kj->...ki", Rw, f_local)
+        torque = np.einsum("...kij,...kj->...ki", Rw, m_local)
+        bodies = J.shape[-3]  # the frames read: the bushings' first
+        W = (st["child_of"][:bodies] @ np.concatenate([torque + _cross(rb, force), force], axis=-1)
+             - st["parent_of"][:bodies] @ np.concatenate([torque + _cross(ra, force), force], axis=-1))
+        return np.einsum("...bin,...bi->...n", J, W)

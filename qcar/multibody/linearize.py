@@ -48,23 +48,31 @@ class LinearMatrices:
 class Linearization:
     """The linear model of a :class:`QuarterCar` about its equilibrium."""
 
-    def _reduced_stiffness(self, q, S, F0) -> np.ndarray:
-        """``-S^T d(F + J^T lambda0)/dq S`` by central differences in the tangent space."""
+    def _reduced_stiffness(self, q, S, F0, central: bool = True) -> np.ndarray:
+        """``-S^T d(F + J^T lambda0)/dq S`` by central differences in the
+        tangent space (forward differences, half the cost and first-order
+        accurate, with ``central=False``)."""
         step = _fd_step()
         self._set(q)
         J0 = self._closure_jacobian()
         lam = np.linalg.lstsq(J0.T, -F0, rcond=None)[0] if J0.size else np.zeros(0)
-        zeros = np.zeros(self.n)
 
-        def G(qq):
-            F = self._generalized_forces(qq, zeros)
-            return F + (self._closure_jacobian().T @ lam if J0.size else 0.0)
+        extra = lam if J0.size else None  # adds J(q)^T lambda0 at each pose
+        d = S.shape[1]
+        if central:
+            steps = [sign * step * S[:, i] for i in range(d) for sign in (1, -1)]
+            G = self._static_forces(self._retractions(q, steps), extra)
+            columns = -(G[0::2] - G[1::2]) / (2 * step)
+        else:
+            G0 = F0 + (J0.T @ lam if J0.size else 0.0)
+            G = self._static_forces(self._retractions(q, [step * S[:, i] for i in range(d)]), extra)
+            columns = -(G - G0) / step
+        return S.T @ columns.T
 
-        columns = []
-        for i in range(S.shape[1]):
-            dq = step * S[:, i]
-            columns.append(-(G(self._retract(q, dq)) - G(self._retract(q, -dq))) / (2 * step))
-        return S.T @ np.column_stack(columns)
+    def _tangent_stiffness(self, q, S, F0) -> np.ndarray:
+        """The reduced stiffness for Newton's method (:meth:`_settle`): forward
+        differences, accurate enough to steer it."""
+        return self._reduced_stiffness(q, S, F0, central=False)
 
     def linearize(self, name: str | None = None):
         """The linear model of eq. (2) about static equilibrium.
@@ -100,23 +108,20 @@ class Linearization:
         return self._matrices
 
     def _linear_matrices(self) -> "LinearMatrices":
-        step = _fd_step()
         eq = self.equilibrium()
         q = eq.q
         S, independent = self._null_space(q)
-        zeros = np.zeros(self.n)
-        F0 = self._generalized_forces(q, zeros)
+        F0 = self._generalized_forces(q, np.zeros(self.n))
         K = self._reduced_stiffness(q, S, F0)
         self._set(q)
         M = S.T @ np.asarray(self._skel.getMassMatrix()) @ S
-        C_cols = []
-        for i in range(S.shape[1]):
-            dv = step * S[:, i]
-            C_cols.append(-(self._generalized_forces(q, dv) - self._generalized_forces(q, -dv)) / (2 * step))
-        C = S.T @ np.column_stack(C_cols)
-        b_u = S.T @ (self._generalized_forces(q, zeros, u=1.0) - F0)
-        b_w = S.T @ (self._generalized_forces(q, zeros, w=1.0) - F0)
+        # The damping and the inputs enter linearly: their matrices are exact
+        # (tests/test_multibody.py checks them against central differences).
+        C = S.T @ self._damping_matrix(q) @ S
+        b_u = S[self._slide].copy()  # the actuator acts along the strut's slide
         self._set(q)
+        b_w = self.layout.tyre.stiffness * (np.asarray(self._skel.getLinearJacobian(
+            self._tyre_node, self._contact))[2] @ S)  # the tyre force kt w at the contact
         wheel_z = np.asarray(self._skel.getLinearJacobian(self._tyre_node, self._wheel_center))[2] @ S
         chassis = S[self._chassis_dof]
         d = S.shape[1]
