@@ -209,6 +209,28 @@ def test_forces_are_the_gradient_of_the_potential(name):
     assert_allclose(-gradient, forces, rtol=0, atol=1e-8 * np.max(np.abs(forces)))
 
 
+def test_implicit_jacobian_is_the_linearisation_at_equilibrium(compliant):
+    # Reference: the exact linearisation (linearize.py: central differences of the
+    # forces, geometric stiffness included): at equilibrium the Jacobian handed to
+    # Radau, forward differences of the simulated equations, is
+    # [[0, P], [-M^-1 K P^-1, -M^-1 C]] with P = (B S)[I], the position rates.
+    car = compliant
+    m = car.matrices()
+    independent = list(m.independent)
+    d = len(independent)
+    *_, jacobian = car._partitioned_rhs(independent, lambda t: 0.0, lambda t: 0.0, in_positions=True)
+    q = car.equilibrium().q
+    actual = jacobian(0.0, np.concatenate([q[independent], np.zeros(d)]))
+    P = (car._position_rates(q) @ m.S)[independent]
+    Minv = np.linalg.inv(m.M)
+    blocks = {"dq/dq": (slice(0, d), slice(0, d), np.zeros((d, d))), "dq/dv": (slice(0, d), slice(d, None), P),
+              "dv/dq": (slice(d, None), slice(0, d), -Minv @ m.K @ np.linalg.inv(P)),
+              "dv/dv": (slice(d, None), slice(d, None), -Minv @ m.C)}
+    for name, (rows, cols, expected) in blocks.items():
+        scale = max(np.max(np.abs(expected)), 1.0)
+        assert_allclose(actual[rows, cols], expected, rtol=0, atol=1e-6 * scale, err_msg=name)
+
+
 def test_compliance_at_rest_stays_at_equilibrium(compliant):
     # Reference: static equilibrium: nothing moves (drift <= 1e-9 m over 3 s).
     sim = compliant.simulate(np.linspace(0.0, 3.0, 31))
@@ -232,11 +254,12 @@ def test_compliance_small_step_follows_the_linearisation(compliant, name, durati
     assert sim.closure_residual <= 1e-9
 
 
-@pytest.mark.skip(reason="issue 9: with bushings 1000 times stiffer Radau needs more than 10 min for 0.1 s")
 def test_stiff_bushings_simulate_like_the_kinematic_model(cars):
     # Reference: the kinematic model's nonlinear response, the limit of rigid bushings:
     # with bushings 1000 times stiffer the 25 mm road step agrees within 0.5 % of peak.
-    t = np.linspace(0.0, 0.4, 41)
+    # 0.5 s holds both peaks of the kinematic response: the wheel's (hop, 0.05 s) and
+    # the body's (0.40 s).
+    t = np.linspace(0.0, 0.5, 51)
     stiff = qcar.QuarterCar("double_wishbone", "compliance", bushing_scale=1000).simulate(t, w=0.025, rtol=1e-6,
                                                                                           atol=1e-9)
     rigid = cars["double_wishbone"].simulate(t, w=0.025)

@@ -11,6 +11,7 @@ chosen set of independent coordinates.
 from __future__ import annotations
 
 import math
+import warnings
 
 import numpy as np
 import scipy.linalg
@@ -95,6 +96,9 @@ class Constraints:
         cache = {} if cache is None else cache
         lu = cache.get("lu")
         for k in range(30):
+            if not np.all(np.isfinite(q)):  # DART would quietly use identity transforms
+                error = math.nan
+                break
             self._set(q)
             r = self._closure_residual()
             error = float(np.max(np.abs(r))) if r.size else 0.0
@@ -103,9 +107,14 @@ class Constraints:
             if error < 1e-15 or (error < 1e-13 and error >= previous):
                 return q
             if lu is None or k % 4 == 3 or error > 0.1 * previous:
-                Jq = self._closure_jacobian() @ np.linalg.inv(self._position_rates(q))
-                lu = cache["lu"] = scipy.linalg.lu_factor(Jq[:, dependent])
-                cache["Jq"] = Jq
+                Jq = np.linalg.solve(self._position_rates(q).T, self._closure_jacobian().T).T  # J B^-1
+                with warnings.catch_warnings():
+                    warnings.simplefilter("error", scipy.linalg.LinAlgWarning)
+                    try:
+                        lu = scipy.linalg.lu_factor(Jq[:, dependent])
+                    except scipy.linalg.LinAlgWarning:  # singular: far off any assembly
+                        break
+                cache["lu"], cache["Jq"] = lu, Jq
             previous = error
             q[dependent] -= scipy.linalg.lu_solve(lu, r)
         raise RuntimeError(f"loop closure did not converge (residual {error:.3e} m)")

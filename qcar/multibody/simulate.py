@@ -10,6 +10,12 @@ import scipy.linalg
 
 __all__ = ["Simulation", "Dynamics"]
 
+# Forward-difference steps of the Jacobian of the compliance ODE: rounding in
+# the closed loops moves the accelerations by ~1e-9 of their scale, so these
+# steps leave ~1e-6 relative error, ample for the Newton iteration.
+_POSITION_STEP = 1e-8  # m or rad
+_VELOCITY_STEP = 1e-5  # m/s or rad/s
+
 
 @dataclass(frozen=True)
 class Simulation:
@@ -96,12 +102,20 @@ class Dynamics:
         rotation vectors): ``d q[I]/dt = (B v)[I]`` with DART's position
         rates ``B(q)``, and the loops are closed by Newton on the dependent
         positions only, so that ``q[I]`` is held exactly.
+
+        Returns ``rhs(t, y)``, ``pose(q[I])`` (closed DART positions),
+        ``basis()`` (``S`` and the closure Jacobian at the pose last set) and
+        ``jacobian(t, y)``: ``d rhs / d y`` at ``y`` by forward differences
+        of ``rhs`` itself, the velocity columns at the pose held, and a
+        counter ``evaluations`` (a one-element list) of every evaluation of
+        the dynamics, those of ``jacobian`` included.
         """
         I = np.array(independent)
         D = np.array([i for i in range(self.n) if i not in set(independent)], dtype=int)
         d = len(I)
         state = {"q": self.equilibrium().q.copy()}
         cache: dict = {}
+        evaluations = [0]
 
         def pose(qI):
             if not np.all(np.isfinite(qI)):
@@ -123,30 +137,59 @@ class Dynamics:
                 S[D] = -np.linalg.solve(J[:, D], J[:, I])
             return S, J
 
-        def rhs(t, y):
-            if in_positions:
-                # A trial step far off the manifold (an explicit method probing a
-                # step too large) gets NaN, which the integrator rejects.
-                try:
-                    q = pose(y[:d])
-                except (RuntimeError, np.linalg.LinAlgError):
-                    cache.clear()
-                    return np.full(2 * d, np.nan)
-            else:
-                q = pose(y[:d])
+        def kinematics(qI):
+            """Everything that depends on the positions alone."""
+            q = pose(qI)
             self._set(q)
             S, J = basis()
-            v = S @ y[d:]
-            F = self._generalized_forces(q, v, u_of(t), w_of(t))
             M = np.asarray(self._skel.getMassMatrix())
-            sigma = np.zeros(self.n)
-            if D.size:
-                sigma[D] = -np.linalg.solve(J[:, D], self._closure_bias())
-            a = np.linalg.solve(S.T @ M @ S, S.T @ (F - M @ sigma))
-            rates = (self._position_rates(q) @ v)[I] if in_positions else y[d:]
-            return np.concatenate([rates, a])
+            P = (self._position_rates(q) @ S)[I] if in_positions else None
+            return q, S, J, M, scipy.linalg.cho_factor(S.T @ M @ S), P
 
-        return rhs, pose, basis
+        def dynamics(t, kin, vI):
+            q, S, J, M, reduced_mass, P = kin
+            evaluations[0] += 1
+            v = S @ vI
+            F = self._generalized_forces(q, v, u_of(t), w_of(t))
+            sigma = np.zeros(self.n)
+            if D.size:  # sets the velocities v: _generalized_forces did
+                sigma[D] = -np.linalg.solve(J[:, D], self._closure_bias())
+            a = scipy.linalg.cho_solve(reduced_mass, S.T @ (F - M @ sigma))
+            return np.concatenate([P @ vI if in_positions else vI, a])
+
+        def rhs(t, y):
+            try:
+                kin = kinematics(y[:d])
+            except (RuntimeError, np.linalg.LinAlgError):
+                if not in_positions:
+                    raise
+                # A trial step far off the manifold (an explicit method probing a
+                # step too large) gets NaN, which the integrator rejects.
+                cache.clear()
+                return np.full(2 * d, np.nan)
+            return dynamics(t, kin, y[d:])
+
+        def jacobian(t, y):
+            # The Jacobian of the equations actually integrated, at the current
+            # state: bodies rotate and the stiff bushing block (-M^-1 K) turns
+            # with them, and a Jacobian from another pose stalls the implicit
+            # method's Newton iteration for every step size with h |lambda| >> 1.
+            y = np.asarray(y, dtype=float)
+            kin = kinematics(y[:d])
+            f0 = dynamics(t, kin, y[d:])
+            columns = np.empty((2 * d, 2 * d))
+            for i in range(d):  # positions: 1e-8 (m or rad), closed exactly
+                qI = y[:d].copy()
+                qI[i] += _POSITION_STEP
+                columns[:, i] = (dynamics(t, kinematics(qI), y[d:]) - f0) / _POSITION_STEP
+            for i in range(d):  # velocities, at the pose held
+                vI = y[d:].copy()
+                vI[i] += _VELOCITY_STEP
+                columns[:, d + i] = (dynamics(t, kin, vI) - f0) / _VELOCITY_STEP
+            return columns
+
+        rhs.evaluations = evaluations
+        return rhs, pose, basis, jacobian
 
     def wheel_kick(self, speed: float) -> np.ndarray:
         """DART velocities at equilibrium after a vertical impulse at the
@@ -157,21 +200,6 @@ class Dynamics:
         wheel = self.wheel_height_jacobian(self.equilibrium().q) @ m.S
         eta = np.linalg.solve(m.M, wheel)
         return m.S @ (speed * eta / (wheel @ eta))
-
-    def _stiff_jacobian(self, independent) -> np.ndarray:
-        """The Jacobian of the ``in_positions`` ODE at equilibrium, from the
-        exact linearisation: ``[[0, P], [-M^-1 K P^-1, -M^-1 C]]`` with
-        ``P = (B S)[I]`` the position rates of the independent coordinates."""
-        m = self.matrices()
-        q = self.equilibrium().q
-        P = (self._position_rates(q) @ m.S)[list(independent)]
-        d = len(independent)
-        Minv = np.linalg.inv(m.M)
-        jac = np.zeros((2 * d, 2 * d))
-        jac[:d, d:] = P
-        jac[d:, :d] = -Minv @ m.K @ np.linalg.inv(P)
-        jac[d:, d:] = -Minv @ m.C
-        return jac
 
     def simulate(self, t, u=0.0, w=0.0, rtol: float | None = None, atol: float | None = None, breaks=(), *,
                  method: str | None = None, v0=None) -> "Simulation":
@@ -191,8 +219,11 @@ class Dynamics:
           2 kHz. The state is ``(q[I], v[I])`` with ``d q[I]/dt = (B v)[I]``
           (DART's position rates ``B``) and the loops closed by Newton on
           the dependent positions, to rounding; the integrator is scipy's
-          Radau (implicit, fifth order, L-stable) with the Jacobian of the
-          exact linearisation at equilibrium. Velocity tolerances are
+          Radau (implicit, fifth order, L-stable) with the Jacobian of these
+          equations at the current state (forward differences, recomputed
+          when Radau's Newton iteration slows: a Jacobian from another pose
+          stalls it, with bushings 1000 times stiffer for every step size
+          above about 1e-6 s). Velocity tolerances are
           ``atol`` times the fastest mode's rate (1/s). Checked in
           tests/test_multibody.py against the linearisation, the kinematic
           limit, an explicit DOP853 reference, rest and energy balance.
@@ -253,9 +284,9 @@ class Dynamics:
             # the accelerations by ~1e-9, so velocities cannot be resolved to atol.
             fastest = float(np.max(np.abs(np.linalg.eigvals(self.matrices().A))))
             atol = np.concatenate([np.full(d, atol), np.full(d, atol * fastest)])
-            if method in ("Radau", "BDF"):
-                options["jac"] = self._stiff_jacobian(independent)
-        rhs, pose, basis = self._partitioned_rhs(independent, u_of, w_of, in_positions)
+        rhs, pose, basis, jacobian = self._partitioned_rhs(independent, u_of, w_of, in_positions)
+        if in_positions and method in ("Radau", "BDF", "LSODA"):
+            options["jac"] = jacobian
         y0 = np.concatenate([eq.q[list(independent)], np.zeros(d)])
         if v0 is not None:
             v0 = np.asarray(v0, dtype=float)
@@ -267,7 +298,7 @@ class Dynamics:
                                  "closure_jacobian(q)")
             y0[d:] = v0[list(independent)]
         edges = np.unique(np.concatenate([[t[0]], [b for b in breaks if t[0] < b < t[-1]], [t[-1]]]))
-        states, evaluations = [], 0
+        states = []
         for k, (start, stop) in enumerate(zip(edges[:-1], edges[1:])):
             last = k == len(edges) - 2
             inside = t[(t >= start) & ((t <= stop) if last else (t < stop))]
@@ -276,8 +307,8 @@ class Dynamics:
             if not sol.success:
                 raise RuntimeError(f"simulate: the integrator failed: {sol.message}")
             states.append(sol.y)
-            evaluations += int(sol.nfev)
             y0 = sol.sol(stop)
+        evaluations = rhs.evaluations[0]
         sol_y = np.hstack(states)
         z1, z4, z1dot, z4dot, residual = [], [], [], [], 0.0
         self._set(eq.q)
