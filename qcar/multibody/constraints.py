@@ -11,7 +11,6 @@ chosen set of independent coordinates.
 from __future__ import annotations
 
 import math
-import warnings
 
 import numpy as np
 import scipy.linalg
@@ -26,8 +25,16 @@ class Constraints:
     """Loop-closure kinematics of a :class:`QuarterCar`."""
 
     def _closure_residual(self) -> np.ndarray:
-        return np.concatenate([self._world_point(a, p) - self._world_point(b, p) for a, b, p, _ in self._closures]) \
-            if self._closures else np.zeros(0)
+        # Each body's world transform fetched once (the calls into DART dominate).
+        transforms: dict = {}
+        residual = np.empty(3 * len(self._closures))
+        for k, (a, b, p, _) in enumerate(self._closures):
+            for body in (a, b):
+                if body not in transforms:
+                    transforms[body] = self._nodes[body].getWorldTransform().matrix()
+            Ta, Tb = transforms[a], transforms[b]
+            residual[3 * k:3 * k + 3] = (Ta[:3, :3] @ p + Ta[:3, 3]) - (Tb[:3, :3] @ p + Tb[:3, 3])
+        return residual
 
     def _closure_jacobian(self) -> np.ndarray:
         skel = self._skel
@@ -90,11 +97,12 @@ class Constraints:
         for ball and free joints, whose positions are not integrals of their
         velocities: the position Jacobian is ``J B^-1``). ``cache`` (a dict)
         carries the factorised Jacobian from call to call (the chord method,
-        refreshed whenever it slows)."""
+        refreshed whenever it slows): ``cache["inverse"]`` is the inverse of
+        its dependent columns and ``cache["Jq"]`` the position Jacobian."""
         q = np.array(q, dtype=float)
         previous = math.inf
         cache = {} if cache is None else cache
-        lu = cache.get("lu")
+        inverse = cache.get("inverse")
         for k in range(30):
             if not np.all(np.isfinite(q)):  # DART would quietly use identity transforms
                 error = math.nan
@@ -106,17 +114,20 @@ class Constraints:
             # the ODE's right-hand side noisy.
             if error < 1e-15 or (error < 1e-13 and error >= previous):
                 return q
-            if lu is None or k % 4 == 3 or error > 0.1 * previous:
+            rate = error / previous if previous < math.inf else math.nan  # of the chord, this inverse
+            if inverse is None or k % 4 == 3 or error > 0.1 * previous:
+                rate = math.nan
                 Jq = np.linalg.solve(self._position_rates(q).T, self._closure_jacobian().T).T  # J B^-1
-                with warnings.catch_warnings():
-                    warnings.simplefilter("error", scipy.linalg.LinAlgWarning)
-                    try:
-                        lu = scipy.linalg.lu_factor(Jq[:, dependent])
-                    except scipy.linalg.LinAlgWarning:  # singular: far off any assembly
-                        break
-                cache["lu"], cache["Jq"] = lu, Jq
+                block = Jq[:, dependent]
+                # (an inverse: this 3m x 3m block is solved with a few times per call)
+                if np.linalg.cond(block) > 1e12:  # singular: far off any assembly
+                    break
+                inverse = cache["inverse"] = np.linalg.inv(block)
+                cache["Jq"] = Jq
             previous = error
-            q[dependent] -= scipy.linalg.lu_solve(lu, r)
+            q[dependent] -= inverse @ r
+            if rate * error < 1e-16:  # this step's residual would be ~rate * error
+                return q
         raise RuntimeError(f"loop closure did not converge (residual {error:.3e} m)")
 
     def _null_space(self, q) -> tuple[np.ndarray, list[int]]:

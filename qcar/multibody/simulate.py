@@ -15,6 +15,7 @@ __all__ = ["Simulation", "Dynamics"]
 # steps leave ~1e-6 relative error, ample for the Newton iteration.
 _POSITION_STEP = 1e-8  # m or rad
 _VELOCITY_STEP = 1e-5  # m/s or rad/s
+_RECENT_POSES = 8  # closed poses kept as starting points (Radau has 3 stages)
 
 
 @dataclass(frozen=True)
@@ -104,7 +105,8 @@ class Dynamics:
         positions only, so that ``q[I]`` is held exactly.
 
         Returns ``rhs(t, y)``, ``pose(q[I])`` (closed DART positions),
-        ``basis()`` (``S`` and the closure Jacobian at the pose last set) and
+        ``basis()`` (``S`` and the inverse of the closure Jacobian's
+        dependent columns, at the pose last set) and
         ``jacobian(t, y)``: ``d rhs / d y`` at ``y`` by forward differences
         of ``rhs`` itself, the velocity columns at the pose held, and a
         counter ``evaluations`` (a one-element list) of every evaluation of
@@ -113,48 +115,55 @@ class Dynamics:
         I = np.array(independent)
         D = np.array([i for i in range(self.n) if i not in set(independent)], dtype=int)
         d = len(I)
-        state = {"q": self.equilibrium().q.copy()}
+        # Closed poses met lately: the implicit method returns to its stage points
+        # at every Newton iteration, so the nearest is a close start for the next.
+        recent = [self.equilibrium().q.copy()]
         cache: dict = {}
         evaluations = [0]
 
         def pose(qI):
             if not np.all(np.isfinite(qI)):
                 raise RuntimeError("non-finite independent positions")
-            q = state["q"].copy()
-            if "lu" in cache:  # first-order predictor of the dependent positions
-                q[D] -= scipy.linalg.lu_solve(cache["lu"], cache["Jq"][:, I] @ (qI - q[I]))
+            q = min(recent, key=lambda p: np.max(np.abs(p[I] - qI))).copy()
+            if "inverse" in cache:  # first-order predictor of the dependent positions
+                q[D] -= cache["inverse"] @ (cache["Jq"][:, I] @ (qI - q[I]))
             q[I] = qI
             if self._closures:
                 q = self._close_loops_in_positions(q, D, cache) if in_positions else self.project(q, fixed=I)
-            state["q"] = q
+            recent.append(q)
+            if len(recent) > _RECENT_POSES:
+                del recent[0]
             return q
 
         def basis():
             J = self._closure_jacobian()
             S = np.zeros((self.n, d))
             S[I] = np.eye(d)
+            # an inverse, not a solve: the dynamics reuse it for the bias
+            inverse_JD = np.linalg.inv(J[:, D]) if D.size else None
             if D.size:
-                S[D] = -np.linalg.solve(J[:, D], J[:, I])
-            return S, J
+                S[D] = -inverse_JD @ J[:, I]
+            return S, inverse_JD
 
         def kinematics(qI):
             """Everything that depends on the positions alone."""
             q = pose(qI)
             self._set(q)
-            S, J = basis()
+            S, inverse_JD = basis()
             M = np.asarray(self._skel.getMassMatrix())
             P = (self._position_rates(q) @ S)[I] if in_positions else None
-            return q, S, J, M, scipy.linalg.cho_factor(S.T @ M @ S), P
+            # an inverse, not a solve: the Jacobian's columns share a pose
+            return q, S, inverse_JD, M, np.linalg.inv(S.T @ M @ S), P
 
         def dynamics(t, kin, vI):
-            q, S, J, M, reduced_mass, P = kin
+            q, S, inverse_JD, M, inverse_mass, P = kin
             evaluations[0] += 1
             v = S @ vI
             F = self._generalized_forces(q, v, u_of(t), w_of(t))
             sigma = np.zeros(self.n)
             if D.size:  # sets the velocities v: _generalized_forces did
-                sigma[D] = -np.linalg.solve(J[:, D], self._closure_bias())
-            a = scipy.linalg.cho_solve(reduced_mass, S.T @ (F - M @ sigma))
+                sigma[D] = -inverse_JD @ self._closure_bias()
+            a = inverse_mass @ (S.T @ (F - M @ sigma))
             return np.concatenate([P @ vI if in_positions else vI, a])
 
         def rhs(t, y):
