@@ -11,7 +11,7 @@ from qcar import twomass
 
 ENERGY_DURATION = 0.05  # s (the full second is run by benchmarks/multibody.py --energy)
 ENERGY_RTOL = 1e-6
-REFERENCE_DURATION = 0.03  # s (the 0.3 s: benchmarks/multibody.py --reference)
+REFERENCE_DURATION = 0.3  # s (the span)
 
 
 @pytest.fixture(scope="module")
@@ -260,8 +260,7 @@ def test_stiff_bushings_simulate_like_the_kinematic_model(cars):
     # 0.5 s holds both peaks of the kinematic response: the wheel's (hop, 0.05 s) and
     # the body's (0.40 s).
     t = np.linspace(0.0, 0.5, 51)
-    stiff = qcar.QuarterCar("double_wishbone", "compliance", bushing_scale=1000).simulate(t, w=0.025, rtol=1e-6,
-                                                                                          atol=1e-9)
+    stiff = qcar.QuarterCar("double_wishbone", "compliance", bushing_scale=1000).simulate(t, w=0.025)
     rigid = cars["double_wishbone"].simulate(t, w=0.025)
     for ours, reference in ((stiff.z1, rigid.z1), (stiff.z4, rigid.z4)):
         assert np.max(np.abs(ours - reference)) <= 5e-3 * np.max(np.abs(reference))
@@ -270,10 +269,10 @@ def test_stiff_bushings_simulate_like_the_kinematic_model(cars):
 
 def test_compliance_agrees_with_an_explicit_reference(compliant):
     # Reference: the same equations integrated by DOP853 (explicit, eighth order) at
-    # rtol 1e-11: wheel and body paths of a 25 mm road step within 1e-7 m, over the
-    # first 30 ms, where the bushing modes ring.
-    t = np.linspace(0.0, REFERENCE_DURATION, 11)
-    implicit = compliant.simulate(t, w=0.025, rtol=1e-8, atol=1e-11)
+    # rtol 1e-11: wheel and body paths of a 25 mm road step at the default tolerances
+    # within 1e-7 m over 0.3 s (the bushing modes ring, then the wheel hops).
+    t = np.linspace(0.0, REFERENCE_DURATION, 31)
+    implicit = compliant.simulate(t, w=0.025)
     explicit = compliant.simulate(t, w=0.025, rtol=1e-11, atol=1e-13, method="DOP853")
     assert np.max(np.abs(implicit.z1 - explicit.z1)) <= 1e-7
     assert np.max(np.abs(implicit.z4 - explicit.z4)) <= 1e-7

@@ -248,8 +248,10 @@ class Dynamics:
         rtol, atol : float, optional
             Integrator tolerances (atol in m and m/s). Defaults: 1e-8 and
             1e-11 m (kinematic), 1e-6 and 1e-9 m (compliance: a 25 mm road
-            step within 1e-8 m of DOP853 at rtol 1e-11 over 0.3 s, measured
-            by benchmarks/multibody.py --reference).
+            step within 1e-8 m of DOP853 at rtol 1e-11 over 0.3 s, checked
+            in tests/test_multibody.py, and of Radau at rtol 1e-10 over 3 s;
+            1e-5 and 1e-8 m would save 40 % of the evaluations at 6e-8 m,
+            but move chapter 6's 200 Hz ARX fit in its third digit).
         breaks : sequence of float
             Times (s) where ``u`` or ``w`` jump; the integration restarts
             there instead of stepping across the discontinuity.
