@@ -117,22 +117,22 @@ class Dynamics:
         d = len(I)
         # Closed poses met lately: the implicit method returns to its stage points
         # at every Newton iteration, so the nearest is a close start for the next.
-        recent = [self.equilibrium().q.copy()]
+        recent = np.tile(self.equilibrium().q, (_RECENT_POSES, 1))
+        met = [0]  # closed poses stored in recent (a ring)
         cache: dict = {}
         evaluations = [0]
 
         def pose(qI):
             if not np.all(np.isfinite(qI)):
                 raise RuntimeError("non-finite independent positions")
-            q = min(recent, key=lambda p: np.max(np.abs(p[I] - qI))).copy()
+            q = recent[np.argmin(np.abs(recent[:, I] - qI).max(axis=1))].copy()
             if "inverse" in cache:  # first-order predictor of the dependent positions
                 q[D] -= cache["inverse"] @ (cache["Jq"][:, I] @ (qI - q[I]))
             q[I] = qI
             if self._closures:
                 q = self._close_loops_in_positions(q, D, cache) if in_positions else self.project(q, fixed=I)
-            recent.append(q)
-            if len(recent) > _RECENT_POSES:
-                del recent[0]
+            recent[met[0] % _RECENT_POSES] = q
+            met[0] += 1
             return q
 
         def basis():
@@ -146,14 +146,18 @@ class Dynamics:
             return S, inverse_JD
 
         def kinematics(qI):
-            """Everything that depends on the positions alone."""
+            """Everything that depends on the positions alone (the last result
+            kept: Radau asks for the Jacobian where it has just evaluated)."""
+            if "kinematics" in cache and np.array_equal(cache["kinematics"][0][I], qI):
+                return cache["kinematics"]
             q = pose(qI)
             self._set(q)
             S, inverse_JD = basis()
             M = np.asarray(self._skel.getMassMatrix())
             P = (self._position_rates(q) @ S)[I] if in_positions else None
             # an inverse, not a solve: the Jacobian's columns share a pose
-            return q, S, inverse_JD, M, np.linalg.inv(S.T @ M @ S), P
+            cache["kinematics"] = q, S, inverse_JD, M, np.linalg.inv(S.T @ M @ S), P
+            return cache["kinematics"]
 
         def dynamics(t, kin, vI):
             q, S, inverse_JD, M, inverse_mass, P = kin
