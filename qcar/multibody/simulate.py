@@ -117,7 +117,11 @@ class Dynamics:
         d = len(I)
         # Closed poses met lately: the implicit method returns to its stage points
         # at every Newton iteration, so the nearest is a close start for the next.
+        # Each with its position Jacobian J B^-1 and the inverse of that
+        # Jacobian's dependent columns, once known: the predictor and the first
+        # Newton step from there are then exact to first order.
         recent = np.tile(self.equilibrium().q, (_RECENT_POSES, 1))
+        jacobians: list = [None] * _RECENT_POSES
         met = [0]  # closed poses stored in recent (a ring)
         cache: dict = {}
         evaluations = [0]
@@ -125,18 +129,22 @@ class Dynamics:
         def pose(qI):
             if not np.all(np.isfinite(qI)):
                 raise RuntimeError("non-finite independent positions")
-            q = recent[np.argmin(np.abs(recent[:, I] - qI).max(axis=1))].copy()
+            nearest = int(np.argmin(np.abs(recent[:, I] - qI).max(axis=1)))
+            q = recent[nearest].copy()
+            if jacobians[nearest] is not None:
+                cache["Jq"], cache["inverse"] = jacobians[nearest]
             if "inverse" in cache:  # first-order predictor of the dependent positions
                 q[D] -= cache["inverse"] @ (cache["Jq"][:, I] @ (qI - q[I]))
             q[I] = qI
             if self._closures:
                 q = self._close_loops_in_positions(q, D, cache) if in_positions else self.project(q, fixed=I)
-            recent[met[0] % _RECENT_POSES] = q
+            slot = met[0] % _RECENT_POSES
+            recent[slot], jacobians[slot] = q, None
             met[0] += 1
             return q
 
         def basis():
-            J = self._closure_jacobian()
+            J = cache["J"] = self._closure_jacobian()
             S = np.zeros((self.n, d))
             S[I] = np.eye(d)
             # an inverse, not a solve: the dynamics reuse it for the bias
@@ -154,7 +162,13 @@ class Dynamics:
             self._set(q)
             S, inverse_JD = basis()
             M = np.asarray(self._skel.getMassMatrix())
-            P = (self._position_rates(q) @ S)[I] if in_positions else None
+            P = None
+            if in_positions:
+                B = self._position_rates(q)
+                P = (B @ S)[I]
+                if D.size:
+                    Jq = np.linalg.solve(B.T, cache["J"].T).T
+                    jacobians[(met[0] - 1) % _RECENT_POSES] = Jq, np.linalg.inv(Jq[:, D])
             # an inverse, not a solve: the Jacobian's columns share a pose
             cache["kinematics"] = q, S, inverse_JD, M, np.linalg.inv(S.T @ M @ S), P
             return cache["kinematics"]
