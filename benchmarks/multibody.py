@@ -1,6 +1,6 @@
 """Speed of the DART quarter cars (a script, not a test).
 
-Usage: .venv/bin/python benchmarks/multibody.py [--compliance | --energy | --reference]
+Usage: .venv/bin/python benchmarks/multibody.py [--compliance | --energy | --reference | --stiff]
 
 For each shipped layout and variant it prints the time from layout file to
 linear model, the cost of one dynamics evaluation (generalised forces plus
@@ -12,10 +12,12 @@ Targets on 2 cores: linearisation under 20 ms (kinematic) and 60 ms
 (compliance double wishbone, 25 mm road step).
 
 Then the compliance simulator's figures of merit: the 3 s road step as a
-ratio to the kinematic one (the baseline), its evaluations, and the energy
-balance of the undamped double wishbone over the full second
-(``--energy``) and the comparison with DOP853 over 0.3 s (``--reference``);
-tests/test_multibody.py runs the last two over 50 ms only.
+ratio to the kinematic one (the baseline; wall and CPU time, best of two),
+its evaluations, the energy balance of the undamped double wishbone over the
+full second (``--energy``; tests/test_multibody.py runs 50 ms of it), the
+comparison with DOP853 over 0.3 s (``--reference``; the test runs it too)
+and bushings 1000 times stiffer against the kinematic model over 0.5 s
+(``--stiff``; the test runs it too).
 """
 
 import sys
@@ -54,19 +56,46 @@ def main():
                   f"{1e3 * linearise:>8.1f}ms {linearise / dynamics:>8.1f} {simulation:>14}")
 
 
+def cpu_best_of(function, repeat=2):
+    """Least process (CPU) time of ``repeat`` calls: less disturbed than wall
+    time by other work on a shared machine."""
+    times = []
+    for _ in range(repeat):
+        start = time.process_time()
+        function()
+        times.append(time.process_time() - start)
+    return min(times)
+
+
 def compliance():
     t = np.linspace(0.0, 3.0, 301)
     kinematic = qcar.QuarterCar("double_wishbone")
     kinematic.linearize()
-    baseline = best_of(lambda: kinematic.simulate(t, w=0.025), repeat=1)
     car = qcar.QuarterCar("double_wishbone", "compliance")
+    car.linearize()
+    baseline = best_of(lambda: kinematic.simulate(t, w=0.025), repeat=2)
+    wall = best_of(lambda: car.simulate(t, w=0.025), repeat=2)
+    cpu_baseline = cpu_best_of(lambda: kinematic.simulate(t, w=0.025))
+    cpu = cpu_best_of(lambda: car.simulate(t, w=0.025))
+    sim = car.simulate(t, w=0.025)
+    print(f"compliance double wishbone, 3 s 25 mm road step: {wall:.2f} s wall "
+          f"({wall / baseline:.1f} x the kinematic {baseline:.2f} s), CPU {cpu:.2f} s "
+          f"({cpu / cpu_baseline:.1f} x {cpu_baseline:.2f} s), {sim.evaluations} evaluations, "
+          f"{1e3 * cpu / sim.evaluations:.2f} ms CPU each; loop residual {sim.closure_residual:.1e} m")
+
+
+def stiff():
+    t = np.linspace(0.0, 0.5, 51)
+    rigid = qcar.QuarterCar("double_wishbone").simulate(t, w=0.025)
+    car = qcar.QuarterCar("double_wishbone", "compliance", bushing_scale=1000)
     car.linearize()
     start = time.perf_counter()
     sim = car.simulate(t, w=0.025)
     wall = time.perf_counter() - start
-    print(f"compliance double wishbone, 3 s 25 mm road step: {wall:.2f} s wall "
-          f"({wall / baseline:.1f} x the kinematic {baseline:.2f} s), {sim.evaluations} evaluations, "
-          f"{1e3 * wall / sim.evaluations:.2f} ms each; loop residual {sim.closure_residual:.1e} m")
+    gaps = [np.max(np.abs(a - b)) / np.max(np.abs(b)) for a, b in ((sim.z1, rigid.z1), (sim.z4, rigid.z4))]
+    print(f"bushings x1000, 0.5 s 25 mm road step: body and wheel within {100 * gaps[0]:.4f} % and "
+          f"{100 * gaps[1]:.4f} % of peak of the kinematic model (target 0.5 %); {wall:.1f} s wall, "
+          f"{sim.evaluations} evaluations")
 
 
 def energy():
@@ -103,6 +132,8 @@ def reference():
 if __name__ == "__main__":
     if "--reference" in sys.argv:
         reference()
+    elif "--stiff" in sys.argv:
+        stiff()
     elif "--energy" in sys.argv:
         energy()
     elif "--compliance" in sys.argv:
