@@ -28,12 +28,15 @@ import numpy as np
 import qcar
 
 
-def best_of(function, repeat=5):
+def best_of(function, repeat=5, clock=time.perf_counter):
+    """Least time of ``repeat`` calls by ``clock`` (wall, or
+    ``time.process_time``: CPU, less disturbed by other work on a shared
+    machine)."""
     times = []
     for _ in range(repeat):
-        start = time.perf_counter()
+        start = clock()
         function()
-        times.append(time.perf_counter() - start)
+        times.append(clock() - start)
     return min(times)
 
 
@@ -56,17 +59,6 @@ def main():
                   f"{1e3 * linearise:>8.1f}ms {linearise / dynamics:>8.1f} {simulation:>14}")
 
 
-def cpu_best_of(function, repeat=2):
-    """Least process (CPU) time of ``repeat`` calls: less disturbed than wall
-    time by other work on a shared machine."""
-    times = []
-    for _ in range(repeat):
-        start = time.process_time()
-        function()
-        times.append(time.process_time() - start)
-    return min(times)
-
-
 def compliance():
     t = np.linspace(0.0, 3.0, 301)
     kinematic = qcar.QuarterCar("double_wishbone")
@@ -75,8 +67,8 @@ def compliance():
     car.linearize()
     baseline = best_of(lambda: kinematic.simulate(t, w=0.025), repeat=2)
     wall = best_of(lambda: car.simulate(t, w=0.025), repeat=2)
-    cpu_baseline = cpu_best_of(lambda: kinematic.simulate(t, w=0.025))
-    cpu = cpu_best_of(lambda: car.simulate(t, w=0.025))
+    cpu_baseline = best_of(lambda: kinematic.simulate(t, w=0.025), repeat=2, clock=time.process_time)
+    cpu = best_of(lambda: car.simulate(t, w=0.025), repeat=2, clock=time.process_time)
     sim = car.simulate(t, w=0.025)
     print(f"compliance double wishbone, 3 s 25 mm road step: {wall:.2f} s wall "
           f"({wall / baseline:.1f} x the kinematic {baseline:.2f} s), CPU {cpu:.2f} s "
