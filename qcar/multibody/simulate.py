@@ -23,8 +23,9 @@ class Simulation:
     """A nonlinear response: times ``t`` (s); body and wheel-centre vertical
     displacement ``z1``, ``z4`` (m) and velocity ``z1dot``, ``z4dot`` (m/s)
     from equilibrium; DART positions ``q`` at each time; the largest
-    loop-closure residual met (m); the number of dynamics evaluations; and
-    the DART velocities ``v`` at each time."""
+    loop-closure residual met (m); the number of dynamics evaluations (those
+    for the implicit method's Jacobians included); and the DART velocities
+    ``v`` at each time."""
 
     t: np.ndarray
     z1: np.ndarray
