@@ -175,6 +175,9 @@ class Dynamics:
             return cache["kinematics"]
 
         def dynamics(t, kin, vI):
+            # The one place where the inputs are evaluated. On entry DART may
+            # hold another pose (the Jacobian's velocity columns reuse kin);
+            # _generalized_forces sets q and v.
             q, S, inverse_JD, M, inverse_mass, P = kin
             evaluations[0] += 1
             v = S @ vI
