@@ -254,14 +254,16 @@ def test_compliance_small_step_follows_the_linearisation(compliant, name, durati
     assert sim.closure_residual <= 1e-9
 
 
-def test_stiff_bushings_simulate_like_the_kinematic_model(cars):
+@pytest.mark.parametrize("name", ["double_wishbone", "macpherson", "coaxial"])
+def test_stiff_bushings_simulate_like_the_kinematic_model(cars, name):
     # Reference: the kinematic model's nonlinear response, the limit of rigid bushings:
     # with bushings 1000 times stiffer the 25 mm road step agrees within 0.5 % of peak.
-    # 0.5 s holds both peaks of the kinematic response: the wheel's (hop, 0.05 s) and
-    # the body's (0.40 s).
+    # 0.5 s holds the largest values of the kinematic response: the wheel's (0.05 s
+    # in the double wishbone and MacPherson, 0.22 s in the coaxial) and the body's
+    # (0.29-0.40 s).
     t = np.linspace(0.0, 0.5, 51)
-    stiff = qcar.QuarterCar("double_wishbone", "compliance", bushing_scale=1000).simulate(t, w=0.025)
-    rigid = cars["double_wishbone"].simulate(t, w=0.025)
+    stiff = qcar.QuarterCar(name, "compliance", bushing_scale=1000).simulate(t, w=0.025)
+    rigid = cars[name].simulate(t, w=0.025)
     for ours, reference in ((stiff.z1, rigid.z1), (stiff.z4, rigid.z4)):
         assert np.max(np.abs(ours - reference)) <= 5e-3 * np.max(np.abs(reference))
     assert stiff.closure_residual <= 1e-9
