@@ -280,6 +280,17 @@ def test_compliance_agrees_with_an_explicit_reference(compliant):
     assert np.max(np.abs(implicit.z4 - explicit.z4)) <= 1e-7
 
 
+def test_compliance_restarts_at_breaks_without_a_trace(compliant):
+    # Reference: the same road step integrated without breaks: restarting at times
+    # where the input does not jump (the restart reuses the latest Jacobian) changes
+    # the paths by no more than the integration tolerance (1e-8 m).
+    t = np.linspace(0.0, 0.1, 21)
+    whole = compliant.simulate(t, w=0.025)
+    pieces = compliant.simulate(t, w=0.025, breaks=(0.012, 0.031, 0.064))
+    assert_allclose(pieces.z1, whole.z1, rtol=0, atol=1e-8)
+    assert_allclose(pieces.z4, whole.z4, rtol=0, atol=1e-8)
+
+
 def undamped(name):
     """The layout with every damper removed (strut and bushings)."""
     layout = qcar.load_layout(name)

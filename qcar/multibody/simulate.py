@@ -216,9 +216,26 @@ class Dynamics:
                 vI = y[d:].copy()
                 vI[i] += _VELOCITY_STEP
                 columns[:, d + i] = (dynamics(t, kin, vI) - f0) / _VELOCITY_STEP
+            latest["jacobian"] = columns
             return columns
 
+        def restarted_jacobian():
+            """``jacobian`` for an integration restarted where the last one
+            stopped (at a break of the inputs): its first call, the restart,
+            gets the latest Jacobian, which the inputs do not enter."""
+            calls = [0]
+
+            def restarted(t, y):
+                calls[0] += 1
+                if calls[0] == 1 and "jacobian" in latest:
+                    return latest["jacobian"]
+                return jacobian(t, y)
+
+            return restarted
+
+        latest: dict = {}
         rhs.evaluations = evaluations
+        rhs.restarted_jacobian = restarted_jacobian
         return rhs, pose, basis, jacobian
 
     def wheel_kick(self, speed: float) -> np.ndarray:
@@ -334,6 +351,8 @@ class Dynamics:
         for k, (start, stop) in enumerate(zip(edges[:-1], edges[1:])):
             last = k == len(edges) - 2
             inside = t[(t >= start) & ((t <= stop) if last else (t < stop))]
+            if k and "jac" in options:
+                options["jac"] = rhs.restarted_jacobian()
             sol = solve_ivp(rhs, (start, stop), y0, method=method, t_eval=inside, rtol=rtol, atol=atol,
                             dense_output=True, **options)
             if not sol.success:
