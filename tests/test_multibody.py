@@ -11,7 +11,7 @@ from qcar import twomass
 
 ENERGY_DURATION = 0.05  # s (the full second is run by benchmarks/multibody.py --energy)
 ENERGY_RTOL = 1e-6
-REFERENCE_DURATION = 0.03  # s (the issue's 0.3 s: benchmarks/multibody.py --reference)
+REFERENCE_DURATION = 0.3  # s (the issue's span)
 
 
 @pytest.fixture(scope="module")
@@ -289,6 +289,28 @@ def test_damping_and_input_matrices_match_central_differences(name, variant):
     assert_allclose(m.b_w, b_w, rtol=0, atol=1e-9 * np.max(np.abs(b_w)))
 
 
+def test_implicit_jacobian_is_the_linearisation_at_equilibrium(compliant):
+    # Reference: the exact linearisation (linearize.py: central differences of the
+    # forces, geometric stiffness included): at equilibrium the Jacobian handed to
+    # Radau, forward differences of the simulated equations, is
+    # [[0, P], [-M^-1 K P^-1, -M^-1 C]] with P = (B S)[I], the position rates.
+    car = compliant
+    m = car.matrices()
+    independent = list(m.independent)
+    d = len(independent)
+    *_, jacobian = car._partitioned_rhs(independent, lambda t: 0.0, lambda t: 0.0, in_positions=True)
+    q = car.equilibrium().q
+    actual = jacobian(0.0, np.concatenate([q[independent], np.zeros(d)]))
+    P = (car._position_rates(q) @ m.S)[independent]
+    Minv = np.linalg.inv(m.M)
+    blocks = {"dq/dq": (slice(0, d), slice(0, d), np.zeros((d, d))), "dq/dv": (slice(0, d), slice(d, None), P),
+              "dv/dq": (slice(d, None), slice(0, d), -Minv @ m.K @ np.linalg.inv(P)),
+              "dv/dv": (slice(d, None), slice(d, None), -Minv @ m.C)}
+    for name, (rows, cols, expected) in blocks.items():
+        scale = max(np.max(np.abs(expected)), 1.0)
+        assert_allclose(actual[rows, cols], expected, rtol=0, atol=1e-6 * scale, err_msg=name)
+
+
 def test_compliance_at_rest_stays_at_equilibrium(compliant):
     # Reference: static equilibrium: nothing moves (drift <= 1e-9 m over 3 s).
     sim = compliant.simulate(np.linspace(0.0, 3.0, 31))
@@ -312,14 +334,16 @@ def test_compliance_small_step_follows_the_linearisation(compliant, name, durati
     assert sim.closure_residual <= 1e-9
 
 
-@pytest.mark.skip(reason="issue 9: with bushings 1000 times stiffer Radau needs more than 10 min for 0.1 s")
-def test_stiff_bushings_simulate_like_the_kinematic_model(cars):
+@pytest.mark.parametrize("name", ["double_wishbone", "macpherson", "coaxial"])
+def test_stiff_bushings_simulate_like_the_kinematic_model(cars, name):
     # Reference: the kinematic model's nonlinear response, the limit of rigid bushings:
     # with bushings 1000 times stiffer the 25 mm road step agrees within 0.5 % of peak.
-    t = np.linspace(0.0, 0.4, 41)
-    stiff = qcar.QuarterCar("double_wishbone", "compliance", bushing_scale=1000).simulate(t, w=0.025, rtol=1e-6,
-                                                                                          atol=1e-9)
-    rigid = cars["double_wishbone"].simulate(t, w=0.025)
+    # 0.5 s holds the largest values of the kinematic response: the wheel's (0.05 s
+    # in the double wishbone and MacPherson, 0.22 s in the coaxial) and the body's
+    # (0.29-0.40 s).
+    t = np.linspace(0.0, 0.5, 51)
+    stiff = qcar.QuarterCar(name, "compliance", bushing_scale=1000).simulate(t, w=0.025)
+    rigid = cars[name].simulate(t, w=0.025)
     for ours, reference in ((stiff.z1, rigid.z1), (stiff.z4, rigid.z4)):
         assert np.max(np.abs(ours - reference)) <= 5e-3 * np.max(np.abs(reference))
     assert stiff.closure_residual <= 1e-9
@@ -327,13 +351,24 @@ def test_stiff_bushings_simulate_like_the_kinematic_model(cars):
 
 def test_compliance_agrees_with_an_explicit_reference(compliant):
     # Reference: the same equations integrated by DOP853 (explicit, eighth order) at
-    # rtol 1e-11: wheel and body paths of a 25 mm road step within 1e-7 m, over the
-    # first 30 ms, where the bushing modes ring.
-    t = np.linspace(0.0, REFERENCE_DURATION, 11)
-    implicit = compliant.simulate(t, w=0.025, rtol=1e-8, atol=1e-11)
+    # rtol 1e-11: wheel and body paths of a 25 mm road step at the default tolerances
+    # within 1e-7 m over 0.3 s (the bushing modes ring, then the wheel hops).
+    t = np.linspace(0.0, REFERENCE_DURATION, 31)
+    implicit = compliant.simulate(t, w=0.025)
     explicit = compliant.simulate(t, w=0.025, rtol=1e-11, atol=1e-13, method="DOP853")
     assert np.max(np.abs(implicit.z1 - explicit.z1)) <= 1e-7
     assert np.max(np.abs(implicit.z4 - explicit.z4)) <= 1e-7
+
+
+def test_compliance_restarts_at_breaks_without_a_trace(compliant):
+    # Reference: the same road step integrated without breaks: restarting at times
+    # where the input does not jump (the restart reuses the latest Jacobian) changes
+    # the paths by no more than the integration tolerance (1e-8 m).
+    t = np.linspace(0.0, 0.1, 21)
+    whole = compliant.simulate(t, w=0.025)
+    pieces = compliant.simulate(t, w=0.025, breaks=(0.012, 0.031, 0.064))
+    assert_allclose(pieces.z1, whole.z1, rtol=0, atol=1e-8)
+    assert_allclose(pieces.z4, whole.z4, rtol=0, atol=1e-8)
 
 
 def undamped(name):

@@ -6,9 +6,15 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-import scipy.linalg
 
 __all__ = ["Simulation", "Dynamics"]
+
+# Forward-difference steps of the Jacobian of the compliance ODE: rounding in
+# the closed loops moves the accelerations by ~1e-9 of their scale, so these
+# steps leave ~1e-6 relative error, ample for the Newton iteration.
+_POSITION_STEP = 1e-8  # m or rad
+_VELOCITY_STEP = 1e-5  # m/s or rad/s
+_RECENT_POSES = 8  # closed poses kept as starting points (Radau has 3 stages)
 
 
 @dataclass(frozen=True)
@@ -16,9 +22,10 @@ class Simulation:
     """A nonlinear response: times ``t`` (s); body and wheel-centre vertical
     displacement ``z1``, ``z4`` (m) and velocity ``z1dot``, ``z4dot`` (m/s)
     from equilibrium; DART positions ``q`` at each time; the largest
-    loop-closure residual met (m); the number of dynamics evaluations; the
-    DART velocities ``v``, the actuator force ``u`` (N, with any feedback)
-    and the body's vertical acceleration ``z1ddot`` (m/s²) at each time."""
+    loop-closure residual met (m); the number of dynamics evaluations (those
+    for the implicit method's Jacobians included); the DART velocities ``v``,
+    the actuator force ``u`` (N, with any feedback) and the body's vertical
+    acceleration ``z1ddot`` (m/s²) at each time."""
 
     t: np.ndarray
     z1: np.ndarray
@@ -99,60 +106,144 @@ class Dynamics:
         rotation vectors): ``d q[I]/dt = (B v)[I]`` with DART's position
         rates ``B(q)``, and the loops are closed by Newton on the dependent
         positions only, so that ``q[I]`` is held exactly.
+
+        Returns ``rhs(t, y)``, ``pose(q[I])`` (closed DART positions),
+        ``basis()`` (``S`` and the inverse of the closure Jacobian's
+        dependent columns, at the pose last set) and
+        ``jacobian(t, y)``: ``d rhs / d y`` at ``y`` by forward differences
+        of ``rhs`` itself, the velocity columns at the pose held, and a
+        counter ``evaluations`` (a one-element list) of every evaluation of
+        the dynamics, those of ``jacobian`` included.
         """
         I = np.array(independent)
         D = np.array([i for i in range(self.n) if i not in set(independent)], dtype=int)
         d = len(I)
-        state = {"q": self.equilibrium().q.copy()}
+        # Closed poses met lately: the implicit method returns to its stage points
+        # at every Newton iteration, so the nearest is a close start for the next.
+        # Each with its position Jacobian J B^-1 and the inverse of that
+        # Jacobian's dependent columns, once known: the predictor and the first
+        # Newton step from there are then exact to first order.
+        recent = np.tile(self.equilibrium().q, (_RECENT_POSES, 1))
+        jacobians: list = [None] * _RECENT_POSES
+        met = [0]  # closed poses stored in recent (a ring)
         cache: dict = {}
+        evaluations = [0]
 
         def pose(qI):
             if not np.all(np.isfinite(qI)):
                 raise RuntimeError("non-finite independent positions")
-            q = state["q"].copy()
-            if "lu" in cache:  # first-order predictor of the dependent positions
-                q[D] -= scipy.linalg.lu_solve(cache["lu"], cache["Jq"][:, I] @ (qI - q[I]))
+            nearest = int(np.argmin(np.abs(recent[:, I] - qI).max(axis=1)))
+            q = recent[nearest].copy()
+            if jacobians[nearest] is not None:
+                cache["Jq"], cache["inverse"] = jacobians[nearest]
+            if "inverse" in cache:  # first-order predictor of the dependent positions
+                q[D] -= cache["inverse"] @ (cache["Jq"][:, I] @ (qI - q[I]))
             q[I] = qI
             if self._closures:
                 q = self._close_loops_in_positions(q, D, cache) if in_positions else self.project(q, fixed=I)
-            state["q"] = q
+            slot = met[0] % _RECENT_POSES
+            recent[slot], jacobians[slot] = q, None
+            met[0] += 1
             return q
 
         def basis():
-            J = self._closure_jacobian()
+            J = cache["J"] = self._closure_jacobian()
             S = np.zeros((self.n, d))
             S[I] = np.eye(d)
+            # an inverse, not a solve: the dynamics reuse it for the bias
+            inverse_JD = np.linalg.inv(J[:, D]) if D.size else None
             if D.size:
-                S[D] = -np.linalg.solve(J[:, D], J[:, I])
-            return S, J
+                S[D] = -inverse_JD @ J[:, I]
+            return S, inverse_JD
 
-        def rhs(t, y):
-            if in_positions:
-                # A trial step far off the manifold (an explicit method probing a
-                # step too large) gets NaN, which the integrator rejects.
-                try:
-                    q = pose(y[:d])
-                except (RuntimeError, np.linalg.LinAlgError):
-                    cache.clear()
-                    return np.full(2 * d, np.nan)
-            else:
-                q = pose(y[:d])
+        def kinematics(qI):
+            """Everything that depends on the positions alone (the last result
+            kept: Radau asks for the Jacobian where it has just evaluated)."""
+            if "kinematics" in cache and np.array_equal(cache["kinematics"][0][I], qI):
+                return cache["kinematics"]
+            q = pose(qI)
             self._set(q)
-            S, J = basis()
-            v = S @ y[d:]
+            S, inverse_JD = basis()
+            M = np.asarray(self._skel.getMassMatrix())
+            P = None
+            if in_positions:
+                B = self._position_rates(q)
+                P = (B @ S)[I]
+                if D.size:
+                    Jq = np.linalg.solve(B.T, cache["J"].T).T
+                    jacobians[(met[0] - 1) % _RECENT_POSES] = Jq, np.linalg.inv(Jq[:, D])
+            # an inverse, not a solve: the Jacobian's columns share a pose
+            cache["kinematics"] = q, S, inverse_JD, M, np.linalg.inv(S.T @ M @ S), P
+            return cache["kinematics"]
+
+        def dynamics(t, kin, vI):
+            # The one place where the inputs are evaluated. On entry DART may
+            # hold another pose (the Jacobian's velocity columns reuse kin);
+            # _generalized_forces sets q and v.
+            q, S, inverse_JD, M, inverse_mass, P = kin
+            evaluations[0] += 1
+            v = S @ vI
             force = u_of(t)
-            if feedback is not None:
+            if feedback is not None:  # the outputs need DART at q: set it
+                self._set(q, v)
                 force = force + float(feedback(t, self._outputs(q, v)))
             F = self._generalized_forces(q, v, force, w_of(t))
-            M = np.asarray(self._skel.getMassMatrix())
             sigma = np.zeros(self.n)
-            if D.size:
-                sigma[D] = -np.linalg.solve(J[:, D], self._closure_bias())
-            a = np.linalg.solve(S.T @ M @ S, S.T @ (F - M @ sigma))
-            rates = (self._position_rates(q) @ v)[I] if in_positions else y[d:]
-            return np.concatenate([rates, a])
+            if D.size:  # sets the velocities v: _generalized_forces did
+                sigma[D] = -inverse_JD @ self._closure_bias()
+            a = inverse_mass @ (S.T @ (F - M @ sigma))
+            return np.concatenate([P @ vI if in_positions else vI, a])
 
-        return rhs, pose, basis
+        def rhs(t, y):
+            try:
+                kin = kinematics(y[:d])
+            except (RuntimeError, np.linalg.LinAlgError):
+                if not in_positions:
+                    raise
+                # A trial step far off the manifold (an explicit method probing a
+                # step too large) gets NaN, which the integrator rejects.
+                cache.clear()
+                return np.full(2 * d, np.nan)
+            return dynamics(t, kin, y[d:])
+
+        def jacobian(t, y):
+            # The Jacobian of the equations actually integrated, at the current
+            # state: bodies rotate and the stiff bushing block (-M^-1 K) turns
+            # with them, and a Jacobian from another pose stalls the implicit
+            # method's Newton iteration for every step size with h |lambda| >> 1.
+            y = np.asarray(y, dtype=float)
+            kin = kinematics(y[:d])
+            f0 = dynamics(t, kin, y[d:])
+            columns = np.empty((2 * d, 2 * d))
+            for i in range(d):  # positions: 1e-8 (m or rad), closed exactly
+                qI = y[:d].copy()
+                qI[i] += _POSITION_STEP
+                columns[:, i] = (dynamics(t, kinematics(qI), y[d:]) - f0) / _POSITION_STEP
+            for i in range(d):  # velocities, at the pose held
+                vI = y[d:].copy()
+                vI[i] += _VELOCITY_STEP
+                columns[:, d + i] = (dynamics(t, kin, vI) - f0) / _VELOCITY_STEP
+            latest["jacobian"] = columns
+            return columns
+
+        def restarted_jacobian():
+            """``jacobian`` for an integration restarted where the last one
+            stopped (at a break of the inputs): its first call, the restart,
+            gets the latest Jacobian, which the inputs do not enter."""
+            calls = [0]
+
+            def restarted(t, y):
+                calls[0] += 1
+                if calls[0] == 1 and "jacobian" in latest:
+                    return latest["jacobian"]
+                return jacobian(t, y)
+
+            return restarted
+
+        latest: dict = {}
+        rhs.evaluations = evaluations
+        rhs.restarted_jacobian = restarted_jacobian
+        return rhs, pose, basis, jacobian
 
     def _outputs(self, q, v) -> np.ndarray:
         """``(z1, z1dot, z4, z4dot)`` (m, m/s) from equilibrium at DART
@@ -169,28 +260,6 @@ class Dynamics:
         return np.array([q[self._chassis_dof] - chassis0, v[self._chassis_dof],
                          self._world_point(self.layout.tyre.body, self._wheel_center)[2] - wheel0, Jw @ v])
 
-    def _feedback_jacobian(self, independent, feedback) -> np.ndarray:
-        """The closed-loop term of the ``in_positions`` ODE's Jacobian at
-        equilibrium: ``d(vdot[I])/d(q[I], v[I])`` through ``u = feedback(0, y)``,
-        with ``df/dy`` by central differences of the law (exact for a linear
-        law) and ``dy/dx`` from the linearisation's outputs."""
-        m = self.matrices()
-        q = self.equilibrium().q
-        d = len(independent)
-        P = (self._position_rates(q) @ m.S)[list(independent)]
-        rate, coord = np.arange(0, 2 * d, 2), np.arange(1, 2 * d, 2)
-        c1, c4 = m.C_out[0, coord], m.C_out[2, coord]  # z1 and z4 per unit of the independent coordinates
-        step = 1e-6
-        dfdy = np.array([(float(feedback(0.0, step * e)) - float(feedback(0.0, -step * e))) / (2 * step)
-                         for e in np.eye(4)])
-        du_dq = (dfdy[0] * c1 + dfdy[2] * c4) @ np.linalg.inv(P)
-        du_dv = dfdy[1] * c1 + dfdy[3] * c4
-        da_du = np.linalg.solve(m.M, m.b_u)
-        jac = np.zeros((2 * d, 2 * d))
-        jac[d:, :d] = np.outer(da_du, du_dq)
-        jac[d:, d:] = np.outer(da_du, du_dv)
-        return jac
-
     def wheel_kick(self, speed: float) -> np.ndarray:
         """DART velocities at equilibrium after a vertical impulse at the
         wheel centre that sets it moving at ``speed`` (m/s): the velocity
@@ -200,21 +269,6 @@ class Dynamics:
         wheel = self.wheel_height_jacobian(self.equilibrium().q) @ m.S
         eta = np.linalg.solve(m.M, wheel)
         return m.S @ (speed * eta / (wheel @ eta))
-
-    def _stiff_jacobian(self, independent) -> np.ndarray:
-        """The Jacobian of the ``in_positions`` ODE at equilibrium, from the
-        exact linearisation: ``[[0, P], [-M^-1 K P^-1, -M^-1 C]]`` with
-        ``P = (B S)[I]`` the position rates of the independent coordinates."""
-        m = self.matrices()
-        q = self.equilibrium().q
-        P = (self._position_rates(q) @ m.S)[list(independent)]
-        d = len(independent)
-        Minv = np.linalg.inv(m.M)
-        jac = np.zeros((2 * d, 2 * d))
-        jac[:d, d:] = P
-        jac[d:, :d] = -Minv @ m.K @ np.linalg.inv(P)
-        jac[d:, d:] = -Minv @ m.C
-        return jac
 
     def simulate(self, t, u=0.0, w=0.0, rtol: float | None = None, atol: float | None = None, breaks=(), *,
                  method: str | None = None, v0=None, feedback=None, max_step: float = math.inf) -> "Simulation":
@@ -234,8 +288,11 @@ class Dynamics:
           2 kHz. The state is ``(q[I], v[I])`` with ``d q[I]/dt = (B v)[I]``
           (DART's position rates ``B``) and the loops closed by Newton on
           the dependent positions, to rounding; the integrator is scipy's
-          Radau (implicit, fifth order, L-stable) with the Jacobian of the
-          exact linearisation at equilibrium. Velocity tolerances are
+          Radau (implicit, fifth order, L-stable) with the Jacobian of these
+          equations at the current state (forward differences, recomputed
+          when Radau's Newton iteration slows: a Jacobian from another pose
+          stalls it, with bushings 1000 times stiffer for every step size
+          above about 1e-6 s). Velocity tolerances are
           ``atol`` times the fastest mode's rate (1/s). Checked in
           tests/test_multibody.py against the linearisation, the kinematic
           limit, an explicit DOP853 reference, rest and energy balance.
@@ -251,8 +308,10 @@ class Dynamics:
         rtol, atol : float, optional
             Integrator tolerances (atol in m and m/s). Defaults: 1e-8 and
             1e-11 m (kinematic), 1e-6 and 1e-9 m (compliance: a 25 mm road
-            step within 1e-8 m of DOP853 at rtol 1e-11 over 0.3 s, measured
-            by benchmarks/multibody.py --reference).
+            step within 1e-8 m of DOP853 at rtol 1e-11 over 0.3 s, checked
+            in tests/test_multibody.py, and of Radau at rtol 1e-10 over 3 s;
+            1e-5 and 1e-8 m would save 40 % of the evaluations at 6e-8 m,
+            but move chapter 6's 200 Hz ARX fit in its third digit).
         breaks : sequence of float
             Times (s) where ``u`` or ``w`` jump; the integration restarts
             there instead of stepping across the discontinuity.
@@ -266,8 +325,8 @@ class Dynamics:
             A control law ``feedback(t, y)`` (N), added to ``u``, of the
             measured ``y = (z1, z1dot, z4, z4dot)`` (m, m/s from
             equilibrium, the outputs of :meth:`linearize`) at every
-            evaluation: the closed loop of the nonlinear car. For Radau its
-            linearisation at rest is added to the integrator's Jacobian.
+            evaluation: the closed loop of the nonlinear car (the implicit
+            method's Jacobian, differences of the right-hand side, includes it).
         max_step : float
             Largest integration step (s): an input with features shorter
             than the steps the response allows (a short bump given as a
@@ -320,11 +379,9 @@ class Dynamics:
             # the accelerations by ~1e-9, so velocities cannot be resolved to atol.
             fastest = float(np.max(np.abs(np.linalg.eigvals(self.matrices().A))))
             atol = np.concatenate([np.full(d, atol), np.full(d, atol * fastest)])
-            if method in ("Radau", "BDF"):
-                options["jac"] = self._stiff_jacobian(independent)
-                if feedback is not None:
-                    options["jac"] = options["jac"] + self._feedback_jacobian(independent, feedback)
-        rhs, pose, basis = self._partitioned_rhs(independent, u_of, w_of, in_positions, feedback)
+        rhs, pose, basis, jacobian = self._partitioned_rhs(independent, u_of, w_of, in_positions, feedback)
+        if in_positions and method in ("Radau", "BDF", "LSODA"):
+            options["jac"] = jacobian
         y0 = np.concatenate([eq.q[list(independent)], np.zeros(d)])
         if v0 is not None:
             v0 = np.asarray(v0, dtype=float)
@@ -336,17 +393,19 @@ class Dynamics:
                                  "closure_jacobian(q)")
             y0[d:] = v0[list(independent)]
         edges = np.unique(np.concatenate([[t[0]], [b for b in breaks if t[0] < b < t[-1]], [t[-1]]]))
-        states, evaluations = [], 0
+        states = []
         for k, (start, stop) in enumerate(zip(edges[:-1], edges[1:])):
             last = k == len(edges) - 2
             inside = t[(t >= start) & ((t <= stop) if last else (t < stop))]
+            if k and "jac" in options:
+                options["jac"] = rhs.restarted_jacobian()
             sol = solve_ivp(rhs, (start, stop), y0, method=method, t_eval=inside, rtol=rtol, atol=atol,
                             dense_output=True, **options)
             if not sol.success:
                 raise RuntimeError(f"simulate: the integrator failed: {sol.message}")
             states.append(sol.y)
-            evaluations += int(sol.nfev)
             y0 = sol.sol(stop)
+        evaluations = rhs.evaluations[0]
         sol_y = np.hstack(states)
         outputs, positions, velocities, forces, accelerations, residual = [], [], [], [], [], 0.0
         chassis = list(independent).index(self._chassis_dof)  # chosen first by _independent
