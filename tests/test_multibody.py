@@ -447,3 +447,15 @@ def test_table_1_lists_the_paper_bodies(cars):
     # Reference: paper Table 1 body numbers.
     rows = cars["double_wishbone"].table_1()
     assert [r[0] for r in rows] == [1, 2, 3, 4, 5, 6, 7, 8]
+
+
+@pytest.mark.parametrize("path, value", [("bushings.top_mount.rotational_stiffness[2]", 199.8),
+                                         ("hardpoints.strut_upper.x", -0.08392)])
+def test_equilibrium_survives_steps_too_long_for_the_loops(path, value):
+    # Reference: static equilibrium (the reduced force vanishes, <= 1e-9 N). These
+    # MacPherson edits (from chapter 5b's sensitivity study) make a quasi-Newton step
+    # from a kept stiffness too long for the loops to close; the step must be retried
+    # from a fresh stiffness, not end the solve with "loop closure did not converge".
+    layout = qcar.load_layout("macpherson").with_value(path, value)
+    eq = qcar.QuarterCar(layout, "compliance").equilibrium()
+    assert eq.force_residual <= 1e-9 and eq.closure_residual <= 1e-9

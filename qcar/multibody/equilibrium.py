@@ -102,8 +102,9 @@ class Statics:
         is factored once and kept while the force falls at least twofold per
         step, corrected by Broyden's rank-one update from each step's change
         of force; it is recomputed when the force falls more slowly, and at
-        once when a step from a kept stiffness raises the force (a step from
-        a fresh one is halved instead). Only the equilibrium depends on this
+        once when a step from a kept stiffness raises the force or is too
+        long for the loops to close (a step from a fresh one is halved
+        instead). Only the equilibrium depends on this
         choice, not the linear model (:meth:`matrices` differentiates afresh).
 
         If the force stops falling before the tolerance, the iterate is
@@ -145,9 +146,13 @@ class Statics:
                 K = self._tangent_stiffness(q, S, F)
             x = np.linalg.solve(K, residual)  # the step in the independent coordinates
             for _ in range(12):  # halve a fresh stiffness's step until the force falls
-                trial = close(self._retract(q, S @ x))
-                S_t, F_t, residual_t = reduced_force(trial)
-                error_t = float(np.max(np.abs(residual_t)))
+                try:
+                    trial = close(self._retract(q, S @ x))
+                    S_t, F_t, residual_t = reduced_force(trial)
+                    error_t = float(np.max(np.abs(residual_t)))
+                except (RuntimeError, np.linalg.LinAlgError):  # a step too long for the loops to close
+                    closing.clear()
+                    error_t = math.inf
                 if error_t < error or not fresh or error < floor:
                     break
                 x = 0.5 * x
