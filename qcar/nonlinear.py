@@ -39,7 +39,8 @@ import numpy as np
 
 from qcar import control as qc
 
-__all__ = ["Response", "feedback", "segment", "response", "linear_response", "ride_metrics"]
+__all__ = ["Response", "feedback", "segment", "response", "linear_response", "ride_metrics", "compare",
+           "differences", "prediction_errors", "difference_table", "prediction_table"]
 
 
 @dataclass(frozen=True)
@@ -72,8 +73,8 @@ def feedback(law: qc.Law, road: qc.Road):
     >>> float(f(0.0, np.array([0.0, 0.1, 0.0, 0.0])))  # N: 1000 N s/m on 0.1 m/s
     -100.0
     """
-    w_of, K, level = _road_of(road), np.asarray(law.K, dtype=float), np.array([1.0, 0.0, 1.0, 0.0])
-    return lambda t, y: -float(K @ (np.asarray(y, dtype=float) - w_of(t) * level))
+    w_of = _road_of(road)
+    return lambda t, y: law.force(y, w_of(t))
 
 
 def segment(road: qc.Road, duration: float, fade: float = 0.25) -> qc.Road:
@@ -222,49 +223,83 @@ def compare(layout: str, laws: dict, roads: dict, variant: str = "compliance", e
             for (r, l), run in zip(jobs, runs)}
 
 
-# --- tables --------------------------------------------------------------------------
+# --- differences and tables -----------------------------------------------------------
 
 _COLUMNS = {"weighted_acceleration": "Wk acc.", "deflection": "defl.", "tyre_load": "tyre", "force": "force"}
 
 
-def _difference(ours: float, reference: float) -> str:
-    return "-" if reference == 0 else f"{round(100 * (ours / reference - 1), 1) + 0.0:+.1f} %"  # no "-0.0"
+def _ratio(ours: float, reference: float) -> float | None:
+    return None if reference == 0 else ours / reference - 1
+
+
+def _peak(result: Response) -> float:
+    return float(np.max(np.abs(result.signals["acceleration"])))
+
+
+def differences(results: dict, segment: str, bump: str) -> dict:
+    """The nonlinear car against its linearisation, law by law.
+
+    Returns
+    -------
+    dict
+        ``{law: {metric: nonlinear / linear - 1}}`` for the RMS
+        :data:`qcar.control.METRICS` on the road ``segment`` (None where the
+        linear value is 0, e.g. the passive car's force) and ``"bump_peak"``,
+        the largest body acceleration over the ``bump`` (labels of
+        :func:`compare`'s roads).
+    """
+    result = {}
+    for law in [law for road, law in results if road == segment]:
+        linear, ours = (ride_metrics(r) for r in results[(segment, law)])
+        result[law] = {k: _ratio(ours[k], linear[k]) for k in qc.METRICS}
+        result[law]["bump_peak"] = _ratio(*(_peak(r) for r in reversed(results[(bump, law)])))
+    return result
+
+
+def prediction_errors(models: dict, designs: dict, results: dict, segment: str, road: qc.Road) -> dict:
+    """Each design model's prediction on the road ``segment`` (``road``,
+    from rest) against what its law achieves on the nonlinear car.
+
+    ``models`` and ``designs`` map a design model's name to its
+    :class:`~qcar.control.Plant` and its law, labelled ``"LQR, <name>"`` in
+    ``results``.
+
+    Returns
+    -------
+    dict
+        ``{name: (predicted, achieved)}``, each a dict of :func:`ride_metrics`.
+    """
+    every = _every(results, segment, road)
+    return {name: (ride_metrics(linear_response(plant, designs[name], road, every=every)),
+                   ride_metrics(results[(segment, f"LQR, {name}")][1]))
+            for name, plant in models.items()}
+
+
+def _percent(x: float | None) -> str:
+    return "-" if x is None else f"{round(100 * x, 1) + 0.0:+.1f} %"  # no "-0.0"
 
 
 def difference_table(results: dict, segment: str, bump: str):
-    """The nonlinear car against its linearisation, law by law: the RMS
-    metrics on the road ``segment`` and the largest body acceleration on
-    the ``bump`` (labels of :func:`compare`'s roads), as differences."""
+    """:func:`differences` as a table."""
     from qcar.tables import Table
 
-    laws = [law for road, law in results if road == segment]
-    rows = []
-    for law in laws:
-        linear, ours = (ride_metrics(r) for r in results[(segment, law)])
-        peaks = [float(np.max(np.abs(r.signals["acceleration"]))) for r in results[(bump, law)]]
-        rows.append((law, *(_difference(ours[k], linear[k]) for k in _COLUMNS), _difference(peaks[1], peaks[0])))
-    return Table(["law", *_COLUMNS.values(), "bump peak"], rows,
-                 title="Nonlinear car / its linearisation - 1")
+    rows = [(law, *(_percent(d[k]) for k in _COLUMNS), _percent(d["bump_peak"]))
+            for law, d in differences(results, segment, bump).items()]
+    return Table(["law", *_COLUMNS.values(), "bump peak"], rows, title="Nonlinear car / its linearisation - 1")
 
 
 def prediction_table(models: dict, designs: dict, results: dict, segment: str, road: qc.Road):
-    """Each design model's prediction on the road ``segment`` (``road``,
-    from rest) against what its law achieves on the nonlinear car:
-    ``models`` and ``designs`` map a design model's name to its
-    :class:`~qcar.control.Plant` and its law, labelled ``"LQR, <name>"``
-    in ``results``."""
+    """:func:`prediction_errors` as a table: the Wk-weighted RMS acceleration
+    predicted and achieved, and the differences of three metrics."""
     from qcar.tables import Table
 
     rows = []
-    for name, plant in models.items():
-        predicted = ride_metrics(linear_response(plant, designs[name], road, every=_every(results, segment, road)))
-        achieved = ride_metrics(results[(segment, f"LQR, {name}")][1])
+    for name, (predicted, achieved) in prediction_errors(models, designs, results, segment, road).items():
         rows.append((name, f"{predicted['weighted_acceleration']:.3f}", f"{achieved['weighted_acceleration']:.3f}",
-                     *(_difference(achieved[k], predicted[k]) for k in ("weighted_acceleration", "deflection",
-                                                                         "tyre_load"))))
+                     *(_percent(_ratio(achieved[k], predicted[k]))
+                       for k in ("weighted_acceleration", "deflection", "tyre_load"))))
     return Table(["design model", "predicted", "achieved", "Wk acc.", "defl.", "tyre"], rows,
                  title="Wk acc. (m/s^2): design model, nonlinear car, difference")
-
 
 
 def _every(results: dict, segment: str, road: qc.Road) -> int:

@@ -117,3 +117,16 @@ def test_compare_gives_the_same_numbers_on_any_executor():
             peak = max(np.max(np.abs(linear.signals[name])), 1e-12)
             # 10 mm bump: the coaxial car is nearly linear (within 2 % of peak)
             assert np.max(np.abs(ours.signals[name] - linear.signals[name])) < 0.02 * peak or name == "force"
+
+
+def test_differences_are_nonlinear_over_linear_minus_one():
+    # Reference: the ratio by hand from the same runs; the passive car has no force,
+    # so its force difference is None, not a division by zero.
+    laws = {"passive": qc.PASSIVE}
+    roads = {"bump": qc.cosine_bump(height=0.01, duration=0.3)}
+    runs = nonlinear.compare("coaxial", laws, roads, variant="kinematic", every=20)
+    d = nonlinear.differences(runs, "bump", "bump")["passive"]
+    linear, ours = runs[("bump", "passive")]
+    by_hand = np.max(np.abs(ours.signals["acceleration"])) / np.max(np.abs(linear.signals["acceleration"])) - 1
+    assert d["bump_peak"] == pytest.approx(by_hand, rel=1e-12)
+    assert d["force"] is None

@@ -105,6 +105,18 @@ class Law:
             raise ValueError(f"Law {self.name!r}: K must be four finite gains, got {self.K!r}")
         object.__setattr__(self, "K", K)
 
+    def force(self, y, w: float = 0.0) -> float:
+        """The actuator force (N) ``-K (y - (w, 0, w, 0))`` for measured
+        ``y = (z1, z1dot, z4, z4dot)`` (m, m/s) on a road at height ``w`` (m).
+
+        Examples
+        --------
+        >>> from qcar.control import skyhook
+        >>> skyhook(1000.0).force([0.0, 0.1, 0.0, 0.0])  # N: 1000 N s/m on 0.1 m/s
+        -100.0
+        """
+        return -float(self.K @ (np.asarray(y, dtype=float) - w * _ROAD_LEVEL))
+
     def scaled(self, factor: float) -> "Law":
         """The same law with every gain multiplied by ``factor``."""
         return replace(self, K=factor * self.K, name=f"{factor:g} x {self.name}")
