@@ -164,84 +164,84 @@ _QUARTER = "the paper's Table 4 quarter car (ms = 404 kg, mu = 45 kg)"
 #: rates, angles, conditioning) or when its model is built (motion ratio,
 #: static deflection: :mod:`qcar.assembly`). The book's layout appendix
 #: lists them with their basis.
-LIMITS = MappingProxyType({
-    "frame_extent": Limit(
+LIMITS = MappingProxyType({limit.name: limit for limit in (
+    Limit(
         "frame_extent", (0.0, 5.0), (0.0, 2.5), "m",
         "largest side of the box around all hardpoints: a quarter car fits in a box of about "
         "half a track width; 5 m or more means the coordinates are not in metres"),
-    "link_length": Limit(
+    Limit(
         "link_length", (0.02, 2.0), (0.1, 1.0), "m",
         "the largest distance between a link's hardpoints (an arm's pivots and outer joint): "
         "no more than a track width; the shipped links are 0.28-0.41 m"),
-    "strut_length": Limit(
+    Limit(
         "strut_length", (0.1, 2.0), (0.2, 1.0), "m",
         "distance between the strut's mounts at the design pose; the shipped struts are "
         "0.35-0.55 m"),
-    "strut_inclination": Limit(
+    Limit(
         "strut_inclination", (0.0, 60.0), (0.0, 35.0), "deg",
         "the strut's angle from vertical: its vertical lever goes as the cosine, halved at 60 deg; "
         "the shipped struts lean 0-20 deg"),
-    "wheel_offset": Limit(
+    Limit(
         "wheel_offset", (0.0, 3.0), (0.0, 1.5), "tyre radii",
         "distance from the wheel centre to the knuckle's joints, which sit inside or near the wheel"),
-    "com_offset": Limit(
+    Limit(
         "com_offset", (0.0, 1.0), (0.0, 0.5), "m",
         "distance from a body's centre of mass to its nearest hardpoint"),
-    "gyration_ratio": Limit(
+    Limit(
         "gyration_ratio", (0.0, 4.0), (0.0, 2.0), "-",
         "a body's largest radius of gyration over its size (its farthest hardpoint from the "
         "centre of mass, or the tyre radius): sqrt(I/m) cannot exceed the distance of the "
         "body's farthest mass from its centre of mass"),
-    "joint_condition": Limit(
+    Limit(
         "joint_condition", (1.0, 1.0e3), (1.0, 30.0), "-",
         "condition number of [pivot axis, lever] for each joint of a revolute joint's child: "
         "near-coincident pivots, or a joint on the pivot axis, make the linkage singular; the "
         "shipped joints are below 18"),
-    "chassis_mass": Limit(
+    Limit(
         "chassis_mass", (10.0, 5.0e3), (100.0, 1.0e3), "kg",
         "a quarter of a vehicle's sprung mass, as in " + _QUARTER),
-    "link_mass": Limit(
+    Limit(
         "link_mass", (1.0e-3, 500.0), (1.0e-2, 100.0), "kg",
         "a suspension link, or the knuckle with its wheel and tyre, as in " + _QUARTER),
-    "spring_stiffness": Limit(
+    Limit(
         "spring_stiffness", (1.0e3, 1.0e7), (5.0e3, 3.0e5), "N/m",
         "the body bounce of " + _QUARTER + " on this spring alone is below 0.25 Hz or above "
         "25 Hz outside the error range and outside 0.56-4.3 Hz outside the warning range; " + _RIDE),
-    "damping": Limit(
+    Limit(
         "damping", (0.0, 1.0e6), (100.0, 2.0e4), "N s/m",
         "damping ratio on " + _QUARTER + " and its 37 kN/m spring: 1e6 N s/m is 130 times critical, "
         "the warning range 0.013-2.6; " + _RIDE),
-    "tyre_stiffness": Limit(
+    Limit(
         "tyre_stiffness", (1.0e4, 1.0e7), (5.0e4, 1.0e6), "N/m",
         "wheel hop of " + _QUARTER + " on this tyre alone: 2.4-75 Hz in the error range, "
         "5.3-24 Hz in the warning range; the paper's tyres are 186 kN/m"),
-    "tyre_radius": Limit(
+    Limit(
         "tyre_radius", (0.1, 1.5), (0.25, 0.45), "m",
         "loaded tyre radius; passenger-car tyres are about 0.3 m, the shipped ones 0.31-0.32 m"),
-    "bushing_translational_stiffness": Limit(
+    Limit(
         "bushing_translational_stiffness", (0.0, 1.0e10), (0.0, 1.0e8), "N/m",
         "rubber bushings are 1e5-1e7 N/m (the cited 800-1500 N/mm in the shipped files); "
         "above 1e10 N/m the compliance model is numerically rigid"),
-    "bushing_rotational_stiffness": Limit(
+    Limit(
         "bushing_rotational_stiffness", (0.0, 1.0e8), (0.0, 1.0e6), "N m/rad",
         "the shipped bushings are 200-250 N m/rad; above 1e8 N m/rad the model is numerically rigid"),
-    "bushing_translational_damping": Limit(
+    Limit(
         "bushing_translational_damping", (0.0, 1.0e7), (0.0, 1.0e5), "N s/m",
         "the shipped bushings' damping is 1e-3 s times their rates (loss factor 0.1 at 16 Hz), "
         "at most 5e3 N s/m"),
-    "bushing_rotational_damping": Limit(
+    Limit(
         "bushing_rotational_damping", (0.0, 1.0e5), (0.0, 1.0e3), "N m s/rad",
         "the shipped bushings' damping is 1e-3 s times their rates, at most 0.25 N m s/rad"),
-    "motion_ratio": Limit(
+    Limit(
         "motion_ratio", (0.05, 3.0), (0.3, 1.1), "-",
         "strut compression per unit wheel bump: the spring's rate at the wheel goes as its "
         "square; the shipped layouts have 0.71-1.0"),
-    "static_deflection": Limit(
+    Limit(
         "static_deflection", (0.0, 1.0), (0.02, 0.6), "strut lengths",
         "the spring's static compression over the strut's length at the design pose: a spring "
         "cannot be compressed by more than the length it is installed in; the shipped "
         "springs are compressed by 0.27-0.39 strut lengths"),
-})
+)})
 
 
 Vector = tuple[float, float, float]

@@ -133,7 +133,8 @@ def _parse(path: str):
 
 
 def nominal_value(layout, path: str) -> float:
-    """The value (SI) of the field at a dotted path.
+    """The value (SI) of a study factor's field (:meth:`qcar.layout.Layout.value`,
+    restricted to the factors :data:`_PATH` allows).
 
     Examples
     --------
@@ -144,23 +145,10 @@ def nominal_value(layout, path: str) -> float:
     """
     from qcar.layout import LayoutError
 
-    parts = _parse(path)
-    if parts is None:
+    if _parse(path) is None:
         raise LayoutError(layout.path, path, "not a study factor (hardpoints.NAME.x|y|z, bodies.NAME.mass, "
                           "strut.spring_stiffness|damping, tyre.stiffness, bushings.NAME.RATE[i])")
-    section, *rest = parts
-    try:
-        if section == "hardpoints":
-            return float(layout.hardpoints[rest[0]]["xyz".index(rest[1])])
-        if section == "bodies":
-            return float(layout.bodies[rest[0]].mass)
-        if section == "strut":
-            return float(getattr(layout.strut, rest[0]))
-        if section == "tyre":
-            return float(layout.tyre.stiffness)
-        return float(getattr(layout.bushings[rest[0]], rest[1])[int(rest[2])])
-    except KeyError:
-        raise LayoutError(layout.path, path, "no such field") from None
+    return layout.value(path)
 
 
 def apply_changes(layout, changes: Mapping[str, float]):
