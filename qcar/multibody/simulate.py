@@ -128,6 +128,7 @@ class Dynamics:
         met = [0]  # closed poses stored in recent (a ring)
         cache: dict = {}
         evaluations = [0]
+        origin = self._output_origin()
 
         def pose(qI):
             if not np.all(np.isfinite(qI)):
@@ -186,7 +187,7 @@ class Dynamics:
             force = u_of(t)
             if feedback is not None:  # the outputs need DART at q: set it
                 self._set(q, v)
-                force = force + float(feedback(t, self._outputs(q, v)))
+                force = force + float(feedback(t, self._outputs(q, v, origin)))
             F = self._generalized_forces(q, v, force, w_of(t))
             sigma = np.zeros(self.n)
             if D.size:  # sets the velocities v: _generalized_forces did
@@ -242,20 +243,21 @@ class Dynamics:
 
         latest: dict = {}
         rhs.evaluations = evaluations
+        rhs.origin = origin
         rhs.restarted_jacobian = restarted_jacobian
         return rhs, pose, basis, jacobian
 
-    def _outputs(self, q, v) -> np.ndarray:
-        """``(z1, z1dot, z4, z4dot)`` (m, m/s) from equilibrium at DART
-        positions ``q`` and velocities ``v``, with the skeleton already at
-        ``q``: the body's vertical coordinate and the wheel centre's height."""
-        eq = self.equilibrium()
-        if getattr(self, "_output_datum", None) is None or self._output_datum[0] is not eq:
-            self._set(eq.q)
-            wheel0 = float(self._world_point(self.layout.tyre.body, self._wheel_center)[2])
-            self._output_datum = (eq, float(eq.q[self._chassis_dof]), wheel0)
-            self._set(q)
-        _, chassis0, wheel0 = self._output_datum
+    def _output_origin(self) -> tuple[float, float]:
+        """The body's vertical coordinate and the wheel centre's height (m)
+        at equilibrium: the zero of :meth:`_outputs` (sets DART to it)."""
+        q = self.equilibrium().q
+        return float(q[self._chassis_dof]), self.wheel_height(q)
+
+    def _outputs(self, q, v, origin) -> np.ndarray:
+        """``(z1, z1dot, z4, z4dot)`` (m, m/s) from ``origin``
+        (:meth:`_output_origin`) at DART positions ``q`` and velocities
+        ``v``, with the skeleton already at ``q``."""
+        chassis0, wheel0 = origin
         Jw = np.asarray(self._skel.getLinearJacobian(self._tyre_node, self._wheel_center))[2]
         return np.array([q[self._chassis_dof] - chassis0, v[self._chassis_dof],
                          self._world_point(self.layout.tyre.body, self._wheel_center)[2] - wheel0, Jw @ v])
@@ -417,7 +419,7 @@ class Dynamics:
             v = S @ y[d:]
             r = self._closure_residual()
             residual = max(residual, float(np.max(np.abs(r))) if r.size else 0.0)
-            outputs.append(self._outputs(q, v))
+            outputs.append(self._outputs(q, v, rhs.origin))
             force = u_of(time)
             if feedback is not None:
                 force = force + float(feedback(time, outputs[-1]))
